@@ -268,10 +268,17 @@ def max_q_target(
     """
     gamma = _check_gamma(gamma)
     q_target_next = _actions_last("q_target_next", q_target_next)
-    best = q_target_next.max(axis=-1)
-    done = _mask(terminated, _batch_shape("reward", np.shape(reward), "q_target_next", best.shape))
-    y = np.asarray(reward) + gamma * np.where(done, 0.0, best)
+    batch_shape = q_target_next.shape[:-1]
+    done = _mask(terminated, _batch_shape("reward", np.shape(reward), "q_target_next", batch_shape))
+    y = _max_q_target(np.asarray(reward), q_target_next, gamma, done)
     return float(y) if np.ndim(y) == 0 else y
+
+
+def _max_q_target(
+    reward: np.ndarray, q_target_next: np.ndarray, gamma: float, done: np.ndarray
+) -> np.ndarray:
+    """:func:`max_q_target` without the checks: as :func:`_double_q_target`."""
+    return reward + gamma * np.where(done, 0.0, q_target_next.max(axis=-1))
 
 
 def double_q_target(
@@ -311,16 +318,27 @@ def double_q_target(
             f"q_online_next {q_online_next.shape} and q_target_next {q_target_next.shape} "
             "must have the same shape"
         )
+    batch_shape = q_online_next.shape[:-1]
+    done = _mask(terminated, _batch_shape("reward", np.shape(reward), "q_online_next", batch_shape))
+    y = _double_q_target(np.asarray(reward), q_online_next, q_target_next, gamma, done)
+    return float(y) if np.ndim(y) == 0 else y
+
+
+def _double_q_target(
+    reward: np.ndarray,
+    q_online_next: np.ndarray,
+    q_target_next: np.ndarray,
+    gamma: float,
+    done: np.ndarray,
+) -> np.ndarray:
+    """:func:`double_q_target` without the checks (the agent's hot path): float arrays
+    ``(..., n_actions)``, ``done`` a bool array of the batch shape."""
     a_star = np.argmax(q_online_next, axis=-1)
     if q_target_next.ndim == 2:  # the usual (B, n_actions) batch: plain fancy indexing
         evaluated = q_target_next[np.arange(a_star.size), a_star]
     else:
         evaluated = np.take_along_axis(q_target_next, a_star[..., None], axis=-1)[..., 0]
-    done = _mask(
-        terminated, _batch_shape("reward", np.shape(reward), "q_online_next", evaluated.shape)
-    )
-    y = np.asarray(reward) + gamma * np.where(done, 0.0, evaluated)
-    return float(y) if np.ndim(y) == 0 else y
+    return reward + gamma * np.where(done, 0.0, evaluated)
 
 
 # ----------------------------------------------------------------------------
@@ -393,12 +411,14 @@ def dueling_aggregate(v: np.ndarray, a: np.ndarray, how: str = "max") -> np.ndar
         v = v[..., 0]
     if v.shape != a.shape[:-1]:
         raise ValueError(f"v of shape {v.shape} does not match a of shape {a.shape}")
-    if how == "max":
-        baseline = a.max(axis=-1, keepdims=True)
-    elif how == "mean":
-        baseline = a.mean(axis=-1, keepdims=True)
-    else:
+    if how not in ("max", "mean"):
         raise ValueError(f"how must be 'max' or 'mean', got {how!r}")
+    return _dueling_aggregate(v, a, how)
+
+
+def _dueling_aggregate(v: np.ndarray, a: np.ndarray, how: str) -> np.ndarray:
+    """:func:`dueling_aggregate` without the checks: ``v`` of shape ``a.shape[:-1]``."""
+    baseline = a.max(axis=-1, keepdims=True) if how == "max" else a.mean(axis=-1, keepdims=True)
     return v[..., None] + a - baseline
 
 
@@ -597,6 +617,11 @@ def curiosity_reward(
     return eta * forward_loss(phi_next_hat, phi_next, reduction="none")
 
 
+def _curiosity_reward(phi_next: np.ndarray, phi_next_hat: np.ndarray, eta: float) -> np.ndarray:
+    """:func:`curiosity_reward` without the checks: arrays ``(B, d)`` of one shape."""
+    return eta * _forward_loss(phi_next_hat, phi_next, "none")
+
+
 # ----------------------------------------------------------------------------
 # Losses (eq. 24-26 and the overall ICM loss)
 # ----------------------------------------------------------------------------
@@ -640,19 +665,33 @@ def td_loss(
     q = np.asarray(q)
     y = np.asarray(y)
     _same_shape("q", q, "y", y)
+    if huber_delta is not None:
+        huber_delta = _check_range("huber_delta", huber_delta, 0.0, np.inf, lo_open=True)
+    if weights is not None:
+        weights = np.asarray(weights)
+        _same_shape("weights", weights, "q", q)
+        if not (weights.min(initial=0.0) >= 0 and np.isfinite(weights).all()):
+            raise ValueError("weights must be finite and >= 0")
+    return _td_loss(q, y, weights, huber_delta, reduction)
+
+
+def _td_loss(
+    q: np.ndarray,
+    y: np.ndarray,
+    weights: np.ndarray | None,
+    huber_delta: float | None,
+    reduction: str,
+) -> np.ndarray | float:
+    """:func:`td_loss` without the checks: arrays of one shape, weights finite and >= 0."""
     err = q - y
     if huber_delta is None:
         per = 0.5 * err**2
     else:
-        d = _check_range("huber_delta", huber_delta, 0.0, np.inf, lo_open=True)
         abs_err = np.abs(err)
+        d = huber_delta
         per = np.where(abs_err <= d, 0.5 * err**2, d * (abs_err - 0.5 * d))
     if weights is not None:
-        w = np.asarray(weights)
-        _same_shape("weights", w, "q", q)
-        if np.any(w < 0) or not np.all(np.isfinite(w)):
-            raise ValueError("weights must be finite and >= 0")
-        per = w * per
+        per = weights * per
     return _reduce(per, reduction)
 
 
@@ -680,13 +719,23 @@ def forward_loss(
     _same_shape("pred", pred, "target", target)
     if pred.ndim == 0:
         raise ValueError("pred must have a feature axis")
-    per = 0.5 * np.sum((pred - target) ** 2, axis=-1)
+    return _forward_loss(pred, target, reduction)
+
+
+def _forward_loss(pred: np.ndarray, target: np.ndarray, reduction: str) -> np.ndarray | float:
+    """:func:`forward_loss` without the checks: arrays of one shape ``(..., d)``."""
+    diff = pred - target
+    per = 0.5 * np.sum(diff * diff, axis=-1)
     return _reduce(per, reduction)
 
 
 def log_softmax(logits: np.ndarray) -> np.ndarray:
     """Stable log-softmax over the last axis (log-sum-exp with the max subtracted)."""
-    logits = _actions_last("logits", logits)
+    return _log_softmax(_actions_last("logits", logits))
+
+
+def _log_softmax(logits: np.ndarray) -> np.ndarray:
+    """:func:`log_softmax` of a float array, without the checks."""
     z = logits - logits.max(axis=-1, keepdims=True)
     return z - np.log(np.sum(np.exp(z), axis=-1, keepdims=True))
 
@@ -722,10 +771,14 @@ def inverse_loss(
             f"logits must be (B, n_actions) and actions (B,), "
             f"got {logits.shape} and {actions.shape}"
         )
-    if np.any(actions < 0) or np.any(actions >= logits.shape[1]):
+    if actions.size and (actions.min() < 0 or actions.max() >= logits.shape[1]):
         raise ValueError(f"actions must be in [0, {logits.shape[1]}), got {actions}")
-    per = -np.take_along_axis(log_softmax(logits), actions[:, None], axis=1)[:, 0]
-    return _reduce(per, reduction)
+    return _inverse_loss(_log_softmax(logits), actions, reduction)
+
+
+def _inverse_loss(log_probs: np.ndarray, actions: np.ndarray, reduction: str) -> np.ndarray | float:
+    """:func:`inverse_loss` from the log-softmax ``(B, n)`` and valid actions ``(B,)``."""
+    return _reduce(-log_probs[np.arange(actions.shape[0]), actions], reduction)
 
 
 def icm_loss(l_inverse: ArrayLike, l_forward: ArrayLike, beta: float = 0.8) -> np.ndarray | float:

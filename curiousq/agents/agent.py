@@ -37,7 +37,7 @@ import numpy as np
 
 from curiousq.agents.config import AgentConfig
 from curiousq.curiosity import ICM
-from curiousq.equations import count_bonus, double_q_target, max_q_target, total_reward
+from curiousq.equations import _double_q_target, _max_q_target, count_bonus, total_reward
 from curiousq.nn import (
     Adam,
     DuelingNetwork,
@@ -47,8 +47,8 @@ from curiousq.nn import (
     load_state_dict,
     mlp,
     state_dict,
-    td_loss,
 )
+from curiousq.nn.losses import _td_loss
 from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer
 from curiousq.replay.buffer import rng_state_array, set_rng_state
 
@@ -293,12 +293,15 @@ class Agent:
             clip_grad_norm(self.online, cfg.grad_clip)
         self.optimizer.step()  # 6
         if cfg.prioritized:
-            self.replay.update_priorities(indices, td_error)  # 7
+            # 7: the slots come from sample, and a finite loss means finite TD errors
+            self.replay._update_priorities(indices, td_error)
         self.learn_steps += 1
         if self.learn_steps % cfg.target_replace_iter == 0:
             hard_update(self.target, self.online)  # 9
-        out = {"td_loss": loss, "q_max": float(q.max(axis=1).mean())}
-        out["intrinsic"] = float(np.mean(r_int))
+        q_max = float(q.max(axis=1).mean())
+        if not math.isfinite(q_max):
+            raise NonFiniteError("the Q network returned non-finite values during an update")
+        out = {"td_loss": loss, "q_max": q_max, "intrinsic": float(np.mean(r_int))}
         if icm_losses is not None:
             out["icm_forward"], out["icm_inverse"] = icm_losses["forward"], icm_losses["inverse"]
         return out
@@ -331,8 +334,8 @@ class Agent:
         r_int: np.ndarray | float = 0.0
         icm_losses = None
         if self.icm is not None:
-            if learn:
-                r_int, icm_losses = self.icm.reward_and_update(
+            if learn:  # the replay checked the batch when it stored it
+                r_int, icm_losses = self.icm._reward_and_update(
                     batch.obs, batch.action, batch.next_obs
                 )
             else:
@@ -350,17 +353,14 @@ class Agent:
         ``double=False`` (eq. 24): :math:`y = R + \gamma \max_a Q(s', a; w^-)`;
         :math:`y = R` where ``terminated``.
         """
+        gamma = self.config.gamma
         q_next_target = self.target.forward(next_obs)
         if self.config.double:
             # The online network's pass on s' comes before its pass on s (td_backward),
             # whose cache the backward pass needs.
             q_next_online = self.online.forward(next_obs)
-            y = double_q_target(reward, q_next_online, q_next_target, self.config.gamma, terminated)
-        else:
-            y = max_q_target(reward, q_next_target, self.config.gamma, terminated)
-        if not np.isfinite(y).all():
-            raise NonFiniteError("the TD target became non-finite (check the rewards and Q-values)")
-        return y
+            return _double_q_target(reward, q_next_online, q_next_target, gamma, terminated)
+        return _max_q_target(reward, q_next_target, gamma, terminated)
 
     def td_backward(
         self,
@@ -384,14 +384,16 @@ class Agent:
             ``Q(s, .)``.
         """
         q = self.online.forward(obs)
-        if not np.isfinite(q).all():
-            raise NonFiniteError("the Q network returned non-finite values during an update")
-        loss, grad = td_loss(q, y, actions=actions, weights=weights, huber_delta=self.config.huber)
-        if not math.isfinite(loss):
-            raise NonFiniteError(f"the TD loss is {loss!r}")
+        rows = np.arange(q.shape[0])
+        loss, grad_sa, td_error = _td_loss(q[rows, actions], y, weights, self.config.huber)
+        if not math.isfinite(loss):  # a NaN or inf anywhere in R, Q(s', .) or Q(s, a) lands here
+            raise NonFiniteError(
+                f"the TD loss is {loss!r}: a reward, a Q-value or the TD target is not finite"
+            )
+        grad = np.zeros_like(q)  # dL/dQ(s, a) is zero for the actions not taken
+        grad[rows, actions] = grad_sa
         self.online.zero_grad()
-        self.online.backward(grad)
-        td_error = q[np.arange(q.shape[0]), actions] - y
+        self.online.backward_params(grad)  # the input s is data: no dL/ds needed
         return loss, td_error, q
 
     def curiosity(self, obs: object, actions: object, next_obs: object) -> np.ndarray | None:

@@ -47,7 +47,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from curiousq import equations
-from curiousq.nn import Adam, Module, cross_entropy_loss, load_state_dict, mlp, squared_error_loss
+from curiousq.nn import Adam, Module, load_state_dict, mlp
+from curiousq.nn.losses import _cross_entropy_loss, _squared_error_grad
 from curiousq.nn.module import check_dtype
 from curiousq.rng import make_rng
 
@@ -286,19 +287,24 @@ class ICM:
         nets, beta, f = self.networks, self.beta, self.feature_dim
         phi, phi2 = self._both_features(s, s2)
         pred = self._predict_next(phi, a)
-        l_forward, g_pred = squared_error_loss(pred, phi2)  # eq. 25
-        l_inverse, g_logits = cross_entropy_loss(self._action_logits(phi, phi2), a)  # eq. 26
-        g_forward_in = nets.forward_model.backward(beta * g_pred)
-        g_inverse_in = nets.inverse_model.backward((1.0 - beta) * g_logits)
-        if nets.encoder is not None:
+        per_sample = equations._forward_loss(pred, phi2, "none")  # eq. 25 for each transition
+        l_forward = float(per_sample.sum() / per_sample.size)
+        g_pred = _squared_error_grad(pred, phi2)
+        l_inverse, g_logits = _cross_entropy_loss(self._action_logits(phi, phi2), a)  # eq. 26
+        if nets.encoder is None:  # nothing below the models to train: skip their input gradients
+            nets.forward_model.backward_params(beta * g_pred)
+            nets.inverse_model.backward_params((1.0 - beta) * g_logits)
+        else:
+            g_forward_in = nets.forward_model.backward(beta * g_pred)
+            g_inverse_in = nets.inverse_model.backward((1.0 - beta) * g_logits)
             g_phi, g_phi2 = g_inverse_in[:, :f], g_inverse_in[:, f:]
             if self.train_encoder_with_forward:
                 g_phi = g_phi + g_forward_in[:, :f]  # through the forward model's input
                 g_phi2 = g_phi2 - beta * g_pred  # through the target phi(s')
-            nets.encoder.backward(np.concatenate([g_phi, g_phi2]))
+            nets.encoder.backward_params(np.concatenate([g_phi, g_phi2]))
         total = equations.icm_loss(l_inverse, l_forward, beta)
-        losses = {"forward": float(l_forward), "inverse": float(l_inverse), "total": float(total)}
-        return losses, equations.curiosity_reward(phi2, pred, self.eta)
+        losses = {"forward": l_forward, "inverse": float(l_inverse), "total": float(total)}
+        return losses, self.eta * per_sample  # eq. 23: eta times the per-sample forward loss
 
     def update(
         self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray
@@ -320,7 +326,12 @@ class ICM:
         reward : array (B,)
         losses : dict with ``"forward"``, ``"inverse"``, ``"total"`` (before the step)
         """
-        s, a, s2 = self._check(obs, actions, next_obs)
+        return self._reward_and_update(*self._check(obs, actions, next_obs))
+
+    def _reward_and_update(
+        self, s: np.ndarray, a: np.ndarray, s2: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, float]]:
+        """:meth:`reward_and_update` on checked arrays (the agent's replayed batches)."""
         self.networks.zero_grad()
         losses, reward = self._loss_and_grad(s, a, s2)
         self.optimizer.step()

@@ -28,9 +28,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from curiousq.equations import dueling_aggregate
+from curiousq.equations import _dueling_aggregate
 from curiousq.nn.layers import Linear
-from curiousq.nn.module import Module, check_grad_out
+from curiousq.nn.module import Module, check_batch, check_grad_out
 from curiousq.nn.sequential import Sequential, mlp
 from curiousq.rng import make_rng
 
@@ -115,15 +115,25 @@ class DuelingHead(Module):
 
     def forward(self, h: np.ndarray) -> np.ndarray:
         """Q of shape ``(B, n_actions)`` from features ``h`` of shape ``(B, n_features)``."""
+        return self._forward(check_batch(h, self.n_features, self.dtype, "h"))
+
+    def _forward(self, h: np.ndarray) -> np.ndarray:
         # [V | A], shape (B, 1 + n), stored action-major (Fortran order): the max or
         # mean over the actions then reads contiguous memory, about twice as fast.
-        out = np.asfortranarray(self.streams.forward(h))
+        out = np.asfortranarray(self.streams._forward(h))
         v, a = out[:, 0], out[:, 1:]
         self.last_value, self.last_advantage = v, a
-        return dueling_aggregate(v, a, self.aggregation)
+        return _dueling_aggregate(v, a, self.aggregation)
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
         """``dL/dh`` from ``G = dL/dQ``; adds the heads' gradients."""
+        return self.streams._backward(self._grad_streams(grad_out))
+
+    def backward_params(self, grad_out: np.ndarray) -> None:
+        self.streams._backward_params(self._grad_streams(grad_out))
+
+    def _grad_streams(self, grad_out: np.ndarray) -> np.ndarray:
+        """``dL/d[V | A]`` from ``G = dL/dQ`` (checked against the last forward)."""
         a = self.last_advantage
         if a is None:
             raise RuntimeError("call forward before backward")
@@ -138,7 +148,7 @@ class DuelingHead(Module):
             # dL/dA = G - S onehot(k*), k* = arg-max of A; ties: the first maximal index.
             k = np.argmax(a, axis=1)
             grad_a[np.arange(a.shape[0]), k] -= grad_v
-        return self.streams.backward(grad)
+        return grad
 
     def _clear_cache(self) -> None:
         super()._clear_cache()
@@ -229,12 +239,24 @@ class DuelingNetwork(Module):
     def aggregation(self, how: str) -> None:
         self.head.aggregation = _check_aggregation(how)
 
+    # The trunk checks the input and the head the gradient (Module._forward).
     def forward(self, x: np.ndarray) -> np.ndarray:
         """Q values ``(B, n_actions)`` for states ``x`` of shape ``(B, n_inputs)``."""
-        return self.head.forward(self.trunk.forward(x))
+        if not self.hidden:
+            return self.head.forward(x)
+        return self.head._forward(self.trunk.forward(x))
+
+    def _forward(self, x: np.ndarray) -> np.ndarray:
+        return self.head._forward(self.trunk._forward(x))
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
-        return self.trunk.backward(self.head.backward(grad_out))
+        return self.trunk._backward(self.head.backward(grad_out))
+
+    def backward_params(self, grad_out: np.ndarray) -> None:
+        if not self.hidden:
+            self.head.backward_params(grad_out)
+        else:
+            self.trunk._backward_params(self.head.backward(grad_out))
 
     def streams(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(V, A, Q)`` for a batch: shapes ``(B,)``, ``(B, n_actions)``, ``(B, n_actions)``.

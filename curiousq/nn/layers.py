@@ -105,7 +105,9 @@ class Linear(Module):
 
     def forward(self, x: np.ndarray) -> np.ndarray:
         """``y = x @ W + b`` for ``x`` of shape ``(B, n_in)``; returns ``(B, n_out)``."""
-        check_batch(x, self.n_in, self.dtype)
+        return self._forward(check_batch(x, self.n_in, self.dtype))
+
+    def _forward(self, x: np.ndarray) -> np.ndarray:
         self._x = x
         y = x @ self._params["W"]
         y += self._params["b"]
@@ -113,14 +115,26 @@ class Linear(Module):
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
         """Add ``x^T G`` to ``dW`` and ``sum_rows G`` to ``db``; return ``G W^T``."""
+        return self._backward(self._check_grad(grad_out))
+
+    def _backward(self, grad_out: np.ndarray) -> np.ndarray:
+        self._backward_params(grad_out)
+        return grad_out @ self._params["W"].T
+
+    def backward_params(self, grad_out: np.ndarray) -> None:
+        """Add ``x^T G`` to ``dW`` and ``sum_rows G`` to ``db`` (no ``G W^T``)."""
+        self._backward_params(self._check_grad(grad_out))
+
+    def _backward_params(self, grad_out: np.ndarray) -> None:
         x = self._x
-        if x is None:
-            raise RuntimeError(_NO_FORWARD)
-        G = check_grad_out(grad_out, (x.shape[0], self.n_out), self.dtype)
         dW, db = self._grads["W"], self._grads["b"]  # views: += writes into flat_grads
-        dW += x.T @ G
-        db += self._ones(x.shape[0]) @ G  # 1^T G = the column sums (faster than G.sum(0))
-        return G @ self._params["W"].T
+        dW += x.T @ grad_out
+        db += self._ones(x.shape[0]) @ grad_out  # 1^T G = the column sums (faster than G.sum(0))
+
+    def _check_grad(self, grad_out: object) -> np.ndarray:
+        if self._x is None:
+            raise RuntimeError(_NO_FORWARD)
+        return check_grad_out(grad_out, (self._x.shape[0], self.n_out), self.dtype)
 
     def _ones(self, n: int) -> np.ndarray:
         if self._ones_cache.shape[0] != n:
@@ -165,7 +179,9 @@ class Activation(Module):
 
     def forward(self, x: np.ndarray) -> np.ndarray:
         """The activation of ``x``, elementwise, any shape."""
-        _check_float_array(x)
+        return self._forward(_check_float_array(x))
+
+    def _forward(self, x: np.ndarray) -> np.ndarray:
         self._y = self.function(x, out=x if self.inplace else None)
         return self._y
 
@@ -173,7 +189,9 @@ class Activation(Module):
         """``G * derivative(y)`` for the output ``y`` of the last forward."""
         if self._y is None:
             raise RuntimeError(_NO_FORWARD)
-        check_grad_out(grad_out, self._y.shape, self._y.dtype)
+        return self._backward(check_grad_out(grad_out, self._y.shape, self._y.dtype))
+
+    def _backward(self, grad_out: np.ndarray) -> np.ndarray:
         return grad_out * self.derivative(self._y)
 
     def _clear_cache(self) -> None:

@@ -94,8 +94,7 @@ def td_loss(
     if q.ndim == 2:
         if actions is None:
             raise ValueError("q is 2-D (B, n_actions): pass actions (B,) to pick Q(s, a)")
-        rows = np.arange(q.shape[0])
-        q_sa = q[rows, _actions(actions, q.shape[0], q.shape[1])]
+        q_sa = q[np.arange(q.shape[0]), _actions(actions, q.shape[0], q.shape[1])]
     elif q.ndim == 1:
         if actions is not None:
             raise ValueError("actions are only used with a 2-D q of shape (B, n_actions)")
@@ -103,18 +102,29 @@ def td_loss(
     else:
         raise ValueError(f"q must have shape (B,) or (B, n_actions), got {q.shape}")
     y = _float_array(y, "y")
-    loss = equations.td_loss(q_sa, y, weights=weights, huber_delta=huber_delta)
-    grad_sa = q_sa - y  # dL/dq_i = w_i e_i / B, e_i the (Huber-clipped) TD error
-    if huber_delta is not None:
-        np.clip(grad_sa, -huber_delta, huber_delta, out=grad_sa)
-    if weights is not None:
-        grad_sa = grad_sa * weights
-    grad_sa /= q_sa.shape[0]
+    equations.td_loss(q_sa, y, weights=weights, huber_delta=huber_delta)  # checks the rest
+    loss, grad_sa, _ = _td_loss(q_sa, y, weights, huber_delta)
     if q.ndim == 1:
         return loss, grad_sa.astype(q.dtype, copy=False)
     grad = np.zeros_like(q)
-    grad[rows, actions] = grad_sa
+    grad[np.arange(q.shape[0]), actions] = grad_sa
     return loss, grad
+
+
+def _td_loss(
+    q_sa: np.ndarray, y: np.ndarray, weights: np.ndarray | None, huber_delta: float | None
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`td_loss` of checked ``Q(s_i, a_i)`` (B,): ``(loss, dL/dq_sa, td_error)``.
+
+    ``td_error = q_sa - y`` (unclipped), which prioritized replay takes as its priority.
+    """
+    loss = equations._td_loss(q_sa, y, weights, huber_delta, "mean")
+    td_error = q_sa - y
+    # dL/dq_i = w_i e_i / B, e_i the (Huber-clipped) TD error
+    grad_sa = td_error if huber_delta is None else np.clip(td_error, -huber_delta, huber_delta)
+    if weights is not None:
+        grad_sa = grad_sa * weights
+    return loss, grad_sa / q_sa.shape[0], td_error
 
 
 def squared_error_loss(pred: np.ndarray, target: np.ndarray) -> tuple[float, np.ndarray]:
@@ -145,9 +155,13 @@ def squared_error_loss(pred: np.ndarray, target: np.ndarray) -> tuple[float, np.
     target = _float_array(target, "target")
     if pred.ndim != 2:
         raise ValueError(f"pred must have shape (B, d), got {pred.shape}")
-    loss = equations.forward_loss(pred, target)
-    grad = ((pred - target) / pred.shape[0]).astype(pred.dtype, copy=False)
-    return loss, grad
+    loss = equations.forward_loss(pred, target)  # checks the shapes
+    return loss, _squared_error_grad(pred, target)
+
+
+def _squared_error_grad(pred: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The gradient of :func:`squared_error_loss`, ``(pred - target) / B``, unchecked."""
+    return ((pred - target) / pred.shape[0]).astype(pred.dtype, copy=False)
 
 
 def cross_entropy_loss(logits: np.ndarray, actions: np.ndarray) -> tuple[float, np.ndarray]:
@@ -177,11 +191,15 @@ def cross_entropy_loss(logits: np.ndarray, actions: np.ndarray) -> tuple[float, 
     logits = _float_array(logits, "logits")
     if logits.ndim != 2:
         raise ValueError(f"logits must have shape (B, n_actions), got {logits.shape}")
+    return _cross_entropy_loss(logits, _actions(actions, logits.shape[0], logits.shape[1]))
+
+
+def _cross_entropy_loss(logits: np.ndarray, actions: np.ndarray) -> tuple[float, np.ndarray]:
+    """:func:`cross_entropy_loss` of checked logits (B, n) and actions (B,) in range."""
     batch = logits.shape[0]
-    rows = np.arange(batch)
-    actions = _actions(actions, batch, logits.shape[1])
-    loss = equations.inverse_loss(logits, actions)
-    grad = np.exp(equations.log_softmax(logits))
-    grad[rows, actions] -= 1.0
+    log_probs = equations._log_softmax(logits)
+    loss = equations._inverse_loss(log_probs, actions, "mean")
+    grad = np.exp(log_probs)
+    grad[np.arange(batch), actions] -= 1.0
     grad /= batch
     return loss, grad.astype(logits.dtype, copy=False)

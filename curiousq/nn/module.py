@@ -17,6 +17,10 @@ to the whole dueling Q network, has the same five methods:
     ``dL/dx`` and **add** ``dL/dtheta`` into `gradients`. Adding (rather
     than overwriting) lets two backward passes through one network sum, as
     the chain rule demands when a network is used twice in one loss.
+``backward_params(grad_out) -> None``
+    ``backward`` for a network whose input needs no gradient (the input is
+    data, not the output of a layer that learns): adds the same ``dL/dtheta``
+    and skips the first layer's ``G W^T``, one matrix product per step.
 ``parameters() -> dict[str, ndarray]``
     The trainable arrays by name (``"W"``, ``"b"``; a container prefixes its
     children's names: ``"0.W"``, ``"head.value.b"``). They are writable
@@ -139,6 +143,24 @@ class Module:
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
         """Return ``dL/dx`` for the last forward and add ``dL/dtheta`` to the gradients."""
         raise NotImplementedError
+
+    def backward_params(self, grad_out: np.ndarray) -> None:
+        """`backward` without returning ``dL/dx``; layers that can skip computing it do."""
+        self.backward(grad_out)
+
+    # Unchecked versions of the three, for containers. A container checks the input
+    # once, at its first layer, and the gradient once, at its last; every array in
+    # between was made by a layer, so its children skip the checks (a few
+    # microseconds each, as much as a small layer's arithmetic). A module without
+    # checks to skip inherits these.
+    def _forward(self, x: np.ndarray) -> np.ndarray:
+        return self.forward(x)
+
+    def _backward(self, grad_out: np.ndarray) -> np.ndarray:
+        return self.backward(grad_out)
+
+    def _backward_params(self, grad_out: np.ndarray) -> None:
+        self.backward_params(grad_out)
 
     def parameters(self) -> dict[str, np.ndarray]:
         """Trainable arrays by name: writable views into `flat_params`."""

@@ -45,15 +45,56 @@ class Sequential(Module):
         self.layers: list[Module] = list(layers)
         self._own_children(((str(i), layer) for i, layer in enumerate(self.layers)), dtype)
 
+    # The first layer checks the input and the last one the gradient; the layers in
+    # between take arrays that layers made, unchecked (Module._forward).
     def forward(self, x: np.ndarray) -> np.ndarray:
+        if not self.layers:
+            return x
+        x = self.layers[0].forward(x)
+        for layer in self.layers[1:]:
+            x = layer._forward(x)
+        return x
+
+    def _forward(self, x: np.ndarray) -> np.ndarray:
         for layer in self.layers:
-            x = layer.forward(x)
+            x = layer._forward(x)
         return x
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
-        for layer in reversed(self.layers):
-            grad_out = layer.backward(grad_out)
-        return grad_out
+        if not self.layers:
+            return grad_out
+        grad_out = self.layers[-1].backward(grad_out)
+        return self._backward_below(grad_out, len(self.layers) - 1, input_grad=True)
+
+    def _backward(self, grad_out: np.ndarray) -> np.ndarray:
+        return self._backward_below(grad_out, len(self.layers), input_grad=True)
+
+    def backward_params(self, grad_out: np.ndarray) -> None:
+        if len(self.layers) == 1:
+            self.layers[0].backward_params(grad_out)
+        elif self.layers:
+            grad_out = self.layers[-1].backward(grad_out)
+            self._backward_below(grad_out, len(self.layers) - 1, input_grad=False)
+
+    def _backward_params(self, grad_out: np.ndarray) -> None:
+        self._backward_below(grad_out, len(self.layers), input_grad=False)
+
+    def _backward_below(
+        self, grad_out: np.ndarray, stop: int, input_grad: bool
+    ) -> np.ndarray | None:
+        """Unchecked backward through ``layers[stop - 1], ..., layers[0]``.
+
+        Without ``input_grad`` the first layer only adds its parameter
+        gradients, and None is returned.
+        """
+        if stop == 0:
+            return grad_out
+        for layer in reversed(self.layers[1:stop]):
+            grad_out = layer._backward(grad_out)
+        if input_grad:
+            return self.layers[0]._backward(grad_out)
+        self.layers[0]._backward_params(grad_out)
+        return None
 
     def __len__(self) -> int:
         return len(self.layers)

@@ -327,12 +327,13 @@ class ReplayBuffer:
         return self._gather(as_indices(indices, "indices", self._size))
 
     def _gather(self, idx: np.ndarray) -> Batch:
+        # take(axis=0) copies the same rows as self._obs[idx], about three times faster
         return Batch(
-            self._obs[idx],
-            self._action[idx],
-            self._reward[idx],
-            self._next_obs[idx],
-            self._terminated[idx],
+            self._obs.take(idx, axis=0),
+            self._action.take(idx),
+            self._reward.take(idx),
+            self._next_obs.take(idx, axis=0),
+            self._terminated.take(idx),
         )
 
     def sample(

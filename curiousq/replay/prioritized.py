@@ -397,8 +397,11 @@ class PrioritizedReplay:
         larger than the number of adds per update this is rare and harmless.
         """
         idx = as_indices(indices, "indices", len(self))
-        td = _as_td_errors(td_errors, idx.shape)
-        p = (np.abs(td) + self.eps) ** self.alpha
+        self._update_priorities(idx, _as_td_errors(td_errors, idx.shape))
+
+    def _update_priorities(self, idx: np.ndarray, td_errors: np.ndarray) -> None:
+        """:meth:`update_priorities` of checked slots (int64) and finite TD errors."""
+        p = (np.abs(td_errors) + self.eps) ** self.alpha
         self.tree._update(idx, p)
         if p.size:
             self.max_priority = max(self.max_priority, float(p.max()))
