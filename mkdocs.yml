@@ -86,6 +86,7 @@ nav:
   - API:
       - api/equations.md
       - api/rng.md
+      - api/files.md
       - api/envs.md
       - api/nn.md
       - api/explore.md

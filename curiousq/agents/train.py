@@ -23,7 +23,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -35,6 +34,7 @@ from tqdm.auto import tqdm
 
 from curiousq.agents.agent import NonFiniteError
 from curiousq.envs import compass_angle, moves, path_length
+from curiousq.files import atomic_write
 from curiousq.nn.io import load_arrays
 from curiousq.replay.buffer import rng_state_array, set_rng_state
 from curiousq.tabular import reached_goal
@@ -568,14 +568,8 @@ def save_checkpoint(
     arrays["version"] = np.array(CHECKPOINT_VERSION)
     for k, v in (log or TrainLog()).to_arrays().items():
         arrays[f"log.{k}"] = v
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(path) as f:
+        np.savez(f, **arrays)
     return path
 
 

@@ -25,7 +25,6 @@ cell off).
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -34,6 +33,7 @@ import numpy as np
 
 from curiousq.envs.gridmap import GridMap
 from curiousq.envs.moves import MOVES_4
+from curiousq.files import atomic_write
 
 START_STYLE = dict(marker="o", color="tab:green", markersize=9, linestyle="none")
 GOAL_STYLE = dict(marker="*", color="tab:red", markersize=14, linestyle="none")
@@ -261,14 +261,8 @@ def save_map_png(
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     draw_map(grid_map, paths, ax=ax, title=title, **kwargs)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png.tmp")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, format="png", dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_write(path) as f:
+        fig.savefig(f, format="png", dpi=dpi, bbox_inches="tight")
     return path
 
 

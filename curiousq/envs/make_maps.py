@@ -27,9 +27,7 @@ Choices (the paper gives neither density nor start and goal; see
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -38,6 +36,7 @@ import numpy as np
 from curiousq.envs.generate import random_map
 from curiousq.envs.gridmap import GridMap
 from curiousq.envs.moves import bfs_path, reachable_mask
+from curiousq.files import atomic_write
 
 BASE_SEED = 1530  # the paper's article number in Symmetry 17(9)
 OBSTACLE_RATIO = 0.27
@@ -84,14 +83,8 @@ def make_map(index: int) -> GridMap:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_write(path, "w") as f:
+        f.write(text)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -20,6 +20,7 @@ import numpy as np
 
 from curiousq.envs import bfs_path, draw_map, load_map
 from curiousq.experiments.learning import ABLATION, acceptance_summary
+from curiousq.files import atomic_write
 
 
 def _save(fig: Any, path: str | os.PathLike | None) -> None:
@@ -27,13 +28,8 @@ def _save(fig: Any, path: str | os.PathLike | None) -> None:
     if path is not None:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp")
-        try:
-            fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        with atomic_write(path) as f:
+            fig.savefig(f, format="png", dpi=110, bbox_inches="tight")
 
 
 def greedy_paths_figure(results: Sequence[dict[str, Any]], path: str | os.PathLike | None = None):

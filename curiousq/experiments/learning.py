@@ -30,7 +30,6 @@ import json
 import math
 import os
 import re
-import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -42,6 +41,7 @@ from tqdm.auto import tqdm
 
 from curiousq.agents import make_agent, make_env, optimal_length, train
 from curiousq.envs import GridMap, Rewards, list_maps
+from curiousq.files import atomic_write
 
 STATIC_MAPS = tuple(name for name in list_maps() if "moving" not in name)
 """The 12 static shipped maps: ``20x20-1`` .. ``30x30-4``."""
@@ -205,15 +205,9 @@ def sweep_specs(
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Write ``data`` as indented JSON to ``path`` atomically (a temporary file, then a rename)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=1)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(path, "w") as f:
+        json.dump(data, f, indent=1)
+        f.write("\n")
 
 
 def _clean(value: Any) -> Any:

@@ -12,11 +12,11 @@ leaves half a file.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from curiousq.files import atomic_write
 from curiousq.nn.module import Module
 
 
@@ -103,14 +103,8 @@ def save_parameters(module: Module, path: str | os.PathLike[str]) -> Path:
     if path.is_dir():
         raise ValueError(f"path must be a file name, got the directory {path}")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **state_dict(module))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(path) as f:
+        np.savez(f, **state_dict(module))
     return path
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -22,6 +21,7 @@ from tqdm.auto import tqdm
 
 from curiousq.equations import _check_alpha, _check_gamma, argmax_ties
 from curiousq.explore import CountBonus, EpsilonGreedy
+from curiousq.files import atomic_write
 from curiousq.tabular.value_iteration import greedy_path
 
 # ``train`` returns these arrays, one entry per episode.
@@ -287,19 +287,10 @@ class TabularAgent:
             "gamma": self.gamma,
             "episode": self.episode,
         }
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-        os.close(fd)
-        try:
+        with atomic_write(path) as f:
             np.savez(
-                tmp,
-                meta=np.array(json.dumps(meta)),
-                state_visits=self.state_visits,
-                **self._tables(),
+                f, meta=np.array(json.dumps(meta)), state_visits=self.state_visits, **self._tables()
             )
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
 
     def load(self, path: str | os.PathLike) -> None:
         """Restore what :meth:`save` wrote into this agent (same class and table size)."""

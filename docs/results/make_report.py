@@ -28,6 +28,7 @@ from curiousq.experiments.figures import (
     learning_curves_figure,
 )
 from curiousq.experiments.learning import write_json
+from curiousq.files import atomic_write
 
 HERE = Path(__file__).parent
 FIGURES = HERE / "figures"
@@ -154,9 +155,8 @@ def main() -> None:
             print(f"## {title}\n\n{body}\n")
         return
     page = fill_page(PAGE.read_text(encoding="utf-8"), dict(sections))
-    tmp = PAGE.with_name(PAGE.name + ".tmp")
-    tmp.write_text(page, encoding="utf-8")
-    tmp.replace(PAGE)
+    with atomic_write(PAGE, "w") as f:
+        f.write(page)
 
 
 if __name__ == "__main__":
