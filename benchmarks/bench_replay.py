@@ -6,7 +6,8 @@ transitions in proportion to their priorities, then write 64 new priorities.
 - ``choice``: ``rng.choice(n, 64, p=prio / prio.sum())`` then ``prio[idx] = new``,
   on the same priorities, timed in the same run (the baseline).
 - ``tree``: 64 stratified prefix sums, ``SumTree.find`` then ``SumTree.update``
-  (public, validated methods).
+  (public, validated methods); and once with the defaults through the
+  unchecked ``_find`` / ``_update``, to show what the input checks cost.
 - ``PER`` rows compare the whole public path, ``PrioritizedReplay.sample(64)``
   + ``update_priorities`` (batch gather, importance weights, priority formula,
   checks), with the same path written around ``choice``; their ratio is
@@ -69,6 +70,18 @@ def tree_op(tree: SumTree, rng: np.random.Generator):
     return op
 
 
+def tree_internals_op(tree: SumTree, rng: np.random.Generator):
+    """``tree_op`` without the input checks of ``find`` and ``update``: what they cost."""
+    strata = np.arange(B)
+
+    def op():
+        q = (strata + rng.random(B)) * (tree.total / B)
+        idx = tree._find(q)
+        tree._update(idx, (np.abs(td_errors(rng, B)) + EPS) ** ALPHA)
+
+    return op
+
+
 def choice_op(prio: np.ndarray, rng: np.random.Generator):
     n = prio.size
 
@@ -126,6 +139,10 @@ def main() -> None:
             tree = SumTree(n, fanout=k, root_width=r)
             tree.update(np.arange(n), prio0)
             ops[f"tree fanout={k} root_width={r} (depth {tree.depth})"] = tree_op(tree, rng)
+
+        tree = SumTree(n)
+        tree.update(np.arange(n), prio0)
+        ops["tree defaults, without input checks"] = tree_internals_op(tree, rng)
 
         per = PrioritizedReplay(n, obs_shape=3, beta_start=BETA, seed=0)
         zeros = np.zeros((n, 3))
