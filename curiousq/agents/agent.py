@@ -386,7 +386,7 @@ class Agent:
         q = self.online.forward(obs)
         rows = np.arange(q.shape[0])
         loss, grad_sa, td_error = _td_loss(q[rows, actions], y, weights, self.config.huber)
-        if not math.isfinite(loss):  # a NaN or inf anywhere in R, Q(s', .) or Q(s, a) lands here
+        if not math.isfinite(loss):  # a NaN or inf in R, in y or in Q(s, a) makes it non-finite
             raise NonFiniteError(
                 f"the TD loss is {loss!r}: a reward, a Q-value or the TD target is not finite"
             )
