@@ -617,11 +617,6 @@ def curiosity_reward(
     return eta * forward_loss(phi_next_hat, phi_next, reduction="none")
 
 
-def _curiosity_reward(phi_next: np.ndarray, phi_next_hat: np.ndarray, eta: float) -> np.ndarray:
-    """:func:`curiosity_reward` without the checks: arrays ``(B, d)`` of one shape."""
-    return eta * _forward_loss(phi_next_hat, phi_next, "none")
-
-
 # ----------------------------------------------------------------------------
 # Losses (eq. 24-26 and the overall ICM loss)
 # ----------------------------------------------------------------------------
