@@ -59,25 +59,15 @@ def td_errors(rng: np.random.Generator, n: int) -> np.ndarray:
     return rng.standard_normal(n)
 
 
-def tree_op(tree: SumTree, rng: np.random.Generator):
+def tree_op(tree: SumTree, rng: np.random.Generator, checked: bool = True):
+    """64 stratified queries, then 64 new priorities; ``checked=False`` skips the input checks."""
     strata = np.arange(B)
+    find, update = (tree.find, tree.update) if checked else (tree._find, tree._update)
 
     def op():
         q = (strata + rng.random(B)) * (tree.total / B)
-        idx = tree.find(q)
-        tree.update(idx, (np.abs(td_errors(rng, B)) + EPS) ** ALPHA)
-
-    return op
-
-
-def tree_internals_op(tree: SumTree, rng: np.random.Generator):
-    """``tree_op`` without the input checks of ``find`` and ``update``: what they cost."""
-    strata = np.arange(B)
-
-    def op():
-        q = (strata + rng.random(B)) * (tree.total / B)
-        idx = tree._find(q)
-        tree._update(idx, (np.abs(td_errors(rng, B)) + EPS) ** ALPHA)
+        idx = find(q)
+        update(idx, (np.abs(td_errors(rng, B)) + EPS) ** ALPHA)
 
     return op
 
@@ -142,7 +132,7 @@ def main() -> None:
 
         tree = SumTree(n)
         tree.update(np.arange(n), prio0)
-        ops["tree defaults, without input checks"] = tree_internals_op(tree, rng)
+        ops["tree defaults, without input checks"] = tree_op(tree, rng, checked=False)
 
         per = PrioritizedReplay(n, obs_shape=3, beta_start=BETA, seed=0)
         zeros = np.zeros((n, 3))
