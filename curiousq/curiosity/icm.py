@@ -288,7 +288,7 @@ class ICM:
         phi, phi2 = self._both_features(s, s2)
         pred = self._predict_next(phi, a)
         per_sample = equations._forward_loss(pred, phi2, "none")  # eq. 25 for each transition
-        l_forward = float(per_sample.sum() / per_sample.size)
+        l_forward = equations._reduce(per_sample, "mean")
         g_pred = _squared_error_grad(pred, phi2)
         l_inverse, g_logits = _cross_entropy_loss(self._action_logits(phi, phi2), a)  # eq. 26
         if nets.encoder is None:  # nothing below the models to train: skip their input gradients
