@@ -215,10 +215,11 @@ def _execute_here(notebook: Path, out: Path, timeout: int) -> None:
         resources={"metadata": {"path": str(notebook.resolve().parent)}},
     )
     client.execute()
+    from curiousq.files import atomic_write
+
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    nbformat.write(nb, tmp)
-    os.replace(tmp, out)
+    with atomic_write(out, "w") as f:
+        nbformat.write(nb, f)
 
 
 def execute_notebook(
