@@ -364,9 +364,8 @@ class PrioritizedReplay:
         if n == 0:
             raise ValueError("cannot sample from an empty PrioritizedReplay")
         rng = self.buffer.rng if rng is None else rng
+        idx = self.tree.sample(batch_size, rng)  # stratified
         total = self.tree.total
-        queries = (np.arange(batch_size) + rng.random(batch_size)) * (total / batch_size)
-        idx = self.tree._find(queries)
         probs = self.tree.leaves[idx] / total
         min_prob = self.tree.min / total if self.normalize == "buffer" else None
         weights = _weights(probs, n, self.beta, self.normalize, min_prob)

@@ -60,8 +60,11 @@ DEFAULT_ROOT_WIDTH = 4096
 """Most children the root may have before another level is added."""
 
 
+_INTEGER = (int, np.integer)
+
+
 def _check_int(value: object, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+    if isinstance(value, bool) or not isinstance(value, _INTEGER):
         raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
     if value < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value}")
@@ -89,11 +92,27 @@ def as_indices(indices: object, name: str, high: int) -> np.ndarray:
     if idx.dtype.kind not in "iu" and (idx.size or idx.dtype.kind != "f"):
         raise TypeError(f"{name} must hold integers, got dtype {idx.dtype}")
     idx = idx.astype(np.int64, copy=False)
-    if idx.size and not (idx.min() >= 0 and idx.max() < high):
+    # One reduction checks both ends: read as unsigned, a negative int64 is
+    # 2**64 + value, far above any ``high``.
+    if idx.size and not idx.view(np.uint64).max() < high:
         raise ValueError(
             f"{name} must lie in [0, {high}), got values from {idx.min()} to {idx.max()}"
         )
     return idx
+
+
+_INF_BITS = np.float64(np.inf).view(np.uint64)
+
+
+def _finite_non_negative(values: np.ndarray) -> bool:
+    """Whether every float64 in ``values`` (no ``-0.0`` among them) is finite and ``>= 0``.
+
+    One reduction instead of a ``min`` and a ``max``: read as unsigned
+    integers, the IEEE-754 bit patterns of ``+0.0 <= x < inf`` are exactly the
+    integers below the pattern of ``+inf``; a negative number has its sign
+    bit (2**63) set, and a NaN lies above ``+inf``.
+    """
+    return bool(values.view(np.uint64).max() < _INF_BITS)
 
 
 def _last_write_wins(idx: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,13 +191,20 @@ class SumTree:
         self._levels = [np.zeros(shape) for shape in shapes]
         # Min-tree of the same shape; +inf means "no positive leaf below".
         self._mins = [np.full(shape, np.inf) for shape in shapes] if self.track_min else []
-        self._root_prefix: np.ndarray | None = None  # cumsum of _levels[0], cached
+        # 0 then the prefix sums of the root's children, shape (R + 1,),
+        # recomputed in place when an update has made it stale. The leading 0
+        # is the mass left of child 0.
+        self._root_prefix = np.zeros(self._levels[0].size + 1)
+        self._root_prefix_stale = False
+        self._strata = np.arange(0)  # 0, 1, ..., B - 1 for stratified sampling, cached
 
     # ------------------------------------------------------------------ reads
     def _prefix(self) -> np.ndarray:
-        """Prefix sums of the root's children (recomputed after an update)."""
-        if self._root_prefix is None:
-            self._root_prefix = np.cumsum(self._levels[0])
+        """``[0, p_0, p_0 + p_1, ...]`` over the root's children, shape (R + 1,)."""
+        if self._root_prefix_stale:
+            # add.accumulate is cumsum without np.cumsum's dispatch (a few µs a call).
+            np.add.accumulate(self._levels[0], out=self._root_prefix[1:])
+            self._root_prefix_stale = False
         return self._root_prefix
 
     @property
@@ -237,12 +263,12 @@ class SumTree:
             vals = vals.reshape(1)
         if vals.shape != idx.shape:
             raise ValueError(f"values must have the shape of indices {idx.shape}, got {vals.shape}")
-        # Two reductions check everything: a NaN makes min() NaN, an inf makes max() inf.
-        if vals.size and not (vals.min() >= 0 and vals.max() < np.inf):
+        vals = vals + 0.0  # a copy, and -0.0 becomes 0.0: same bits every time
+        if vals.size and not _finite_non_negative(vals):
             if not np.all(np.isfinite(vals)):
                 raise ValueError("values (priorities) must be finite, got NaN or inf")
             raise ValueError(f"values (priorities) must be >= 0, got {vals.min()}")
-        self._update(idx, vals + 0.0)  # + 0.0 turns -0.0 into 0.0: same bits every time
+        self._update(idx, vals)
 
     def _update(self, idx: np.ndarray, vals: np.ndarray) -> None:
         """:meth:`update` without the checks: idx int64 in range, vals finite >= 0."""
@@ -250,14 +276,14 @@ class SumTree:
         leaves[idx] = vals
         # NumPy does not say which value lands when an index repeats; if a
         # repeated index got different values, write them again, last one wins.
-        if idx.size > 1 and (leaves[idx] != vals).any():
+        if idx.size > 1 and (leaves.take(idx) != vals).any():
             idx, vals = _last_write_wins(idx, vals)
             leaves[idx] = vals
-        self._propagate(self._levels, idx, np.sum)
+        self._propagate(self._levels, idx, np.add.reduce)  # = np.sum, without its dispatch
         if self.track_min:
             self._mins[-1].reshape(-1)[idx] = np.where(vals > 0, vals, np.inf)
-            self._propagate(self._mins, idx, np.min)
-        self._root_prefix = None
+            self._propagate(self._mins, idx, np.minimum.reduce)
+        self._root_prefix_stale = True
 
     def _propagate(self, levels: list[np.ndarray], idx: np.ndarray, op) -> None:
         """Recompute the ancestors of the leaves ``idx`` (already written) with ``op``."""
@@ -309,26 +335,85 @@ class SumTree:
         """
         # Root: one searchsorted over the prefix sums of its children.
         prefix = self._prefix()
-        node = np.searchsorted(prefix, q, side="right")  # first child with prefix > q
-        if node.max() == prefix.size:  # guard: some q >= total
-            node[node == prefix.size] = np.flatnonzero(self._levels[0])[-1]
+        width = prefix.size - 1
+        node = prefix[1:].searchsorted(q, side="right")  # first child with prefix > q
+        if node.max() == width:  # guard: some q >= total
+            node[node == width] = np.flatnonzero(self._levels[0])[-1]
         if self.depth == 0:
             return node
-        q = q - np.where(node > 0, prefix[node - 1], 0.0)  # mass left of the child
+        q = q - prefix.take(node)  # mass left of the child (prefix[0] = 0)
 
-        batch = np.arange(q.size)
+        # Flat position of prefix[b, -1], the entry before row b's first one.
+        before_row = np.arange(-1, q.size * self.fanout - 1, self.fanout)
         for d in range(1, self.depth + 1):
             children = self._levels[d].take(node, axis=0)  # (B, fanout)
-            prefix = np.cumsum(children, axis=1)
+            prefix = children.cumsum(axis=1)
             above = prefix > q[:, None]
             # First child whose prefix sum exceeds q; its value is > 0
             # because prefix[c] > q >= prefix[c - 1].
             child = above.argmax(axis=1)
-            off_end = ~above[:, -1]
-            if off_end.any():  # guard: q reached the row's sum (rounding, or q = total)
+            if not above[:, -1].all():  # guard: q reached the row's sum (rounding, or q = total)
+                off_end = ~above[:, -1]
                 positive = children[off_end] > 0
                 child[off_end] = self.fanout - 1 - positive[:, ::-1].argmax(axis=1)
             node = node * self.fanout + child
-            if d < self.depth:
-                q = q - np.where(child > 0, prefix[batch, child - 1], 0.0)
+            if d < self.depth:  # mass left of the child: prefix[c - 1], or 0 for c = 0
+                q = q - np.where(child > 0, prefix.take(before_row + child), 0.0)
         return node
+
+    def sample(
+        self, batch_size: int, rng: np.random.Generator, stratified: bool = True
+    ) -> np.ndarray:
+        """Draw ``batch_size`` leaves, leaf ``i`` with probability ``p_i / total``.
+
+        Stratified (the default, as prioritized replay samples): the total is
+        cut into ``B`` equal segments and segment ``b`` gets one query
+        ``q_b = (b + U_b) * total / B`` with ``U_b ~ U[0, 1)``; a batch then
+        covers the whole distribution. Each draw, taken from a random segment,
+        still has probability ``p_i / total``, but the draws of one batch are
+        not independent. ``stratified=False`` draws ``q_b = U_b * total``:
+        independent draws, like ``Generator.choice(p=...)``.
+
+        Parameters
+        ----------
+        batch_size : int
+            ``B >= 1``. Leaves can repeat (sampling is with replacement).
+        rng : numpy.random.Generator
+            Source of the ``B`` uniforms.
+        stratified : bool, default True
+
+        Returns
+        -------
+        ndarray of int64, shape (B,)
+            Leaves of positive priority, ``< capacity``; non-decreasing when
+            stratified.
+
+        Raises
+        ------
+        TypeError, ValueError
+            ``batch_size`` not an integer ``>= 1``, ``rng`` not a Generator,
+            or the tree is empty (total 0).
+
+        Examples
+        --------
+        >>> tree = SumTree(4)
+        >>> tree.update([0, 1, 2, 3], [0.0, 1.0, 0.0, 3.0])
+        >>> tree.sample(4, np.random.default_rng(0)).tolist()
+        [1, 3, 3, 3]
+        """
+        batch_size = _check_int(batch_size, "batch_size", 1)
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        if not isinstance(stratified, bool | np.bool_):
+            raise TypeError(f"stratified must be a bool, got {stratified!r}")
+        total = self.total
+        if total <= 0.0:
+            raise ValueError("cannot sample from an empty SumTree (every priority is 0)")
+        u = rng.random(batch_size)
+        if not stratified:
+            return self._find(u * total)
+        if self._strata.size != batch_size:
+            self._strata = np.arange(batch_size)
+        # The queries need no checks: each lies in [0, total], up to rounding
+        # at the top, which the descent's guard handles.
+        return self._find((self._strata + u) * (total / batch_size))

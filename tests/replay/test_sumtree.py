@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from replay_stats import chi_square_p_value
 
 import curiousq.replay.sumtree as sumtree_module
 from curiousq.replay import SumTree
@@ -115,7 +116,7 @@ def test_guard_survives_inner_sums_that_drifted_from_the_leaves():
         tree.update([0], [1.0])
         for level in tree._levels[:-1]:
             level[level > 0] *= 1 + 1e-6  # inner values only: leaves keep theirs
-        tree._root_prefix = None
+        tree._root_prefix_stale = True
         total = tree.total
         q = np.concatenate([[total, np.nextafter(total, 0)], rng.random(500) * total])
         got = tree.find(q)
@@ -238,6 +239,88 @@ def test_depth_is_the_number_of_levels_below_the_root():
     assert SumTree(1_000_000).depth == 2  # 977 root children, 31,250 leaf rows
     assert SumTree(1_000_000, fanout=2, root_width=2).depth == 19
     assert [lv.shape for lv in SumTree(1_000_000)._levels] == [(977,), (977, 32), (31250, 32)]
+
+
+# ------------------------------------------------------------------ sample
+@pytest.mark.parametrize(
+    ("capacity", "fanout", "root_width"),
+    [(7, 32, 4096), (33, 32, 32), (1000, 4, 4), (2000, 32, 4096), (5000, 16, 64)],
+)
+@pytest.mark.parametrize("stratified", [True, False])
+def test_sample_frequencies_match_the_priorities_chi_square(
+    capacity, fanout, root_width, stratified
+):
+    rng = np.random.default_rng(capacity)
+    tree = SumTree(capacity, fanout, root_width)
+    p = rng.uniform(0.1, 3.0, capacity) * (rng.random(capacity) < 0.8)  # some zeros
+    p[0] = 1.0
+    tree.update(np.arange(capacity), p)
+    counts = np.zeros(capacity, dtype=np.int64)
+    for _ in range(max(40, 3 * capacity // 64)):
+        got = tree.sample(64, rng, stratified=stratified)
+        assert got.dtype == np.int64 and got.shape == (64,)
+        assert stratified is False or np.all(np.diff(got) >= 0)
+        counts += np.bincount(got, minlength=capacity)
+    assert np.all(counts[p == 0] == 0)
+    positive = p > 0
+    expected = p[positive] / p.sum()
+    assert chi_square_p_value(counts[positive], expected) > 1e-3
+    assert chi_square_p_value(counts[positive], np.full(expected.size, 1 / expected.size)) < 1e-6
+
+
+def test_stratified_sample_puts_one_draw_in_each_segment():
+    # Equal priorities and as many draws as leaves: segment b holds exactly leaf b.
+    for capacity, fanout, root_width in [(64, 32, 4096), (64, 4, 4), (300, 3, 5)]:
+        tree = SumTree(capacity, fanout, root_width)
+        tree.update(np.arange(capacity), np.full(capacity, 0.5))
+        for seed in range(5):
+            got = tree.sample(capacity, np.random.default_rng(seed))
+            np.testing.assert_array_equal(got, np.arange(capacity))
+
+
+def test_sample_is_the_descent_of_its_documented_queries():
+    tree = SumTree(5000, 16, 64)
+    tree.update(np.arange(5000), np.random.default_rng(0).random(5000))
+    for stratified in (True, False):
+        got = tree.sample(50, np.random.default_rng(7), stratified=stratified)
+        u = np.random.default_rng(7).random(50)
+        q = (np.arange(50) + u) * (tree.total / 50) if stratified else u * tree.total
+        np.testing.assert_array_equal(got, tree.find(q))
+        again = tree.sample(50, np.random.default_rng(7), stratified=stratified)
+        np.testing.assert_array_equal(got, again)  # same seed, same leaves
+
+
+def test_sample_refuses_bad_arguments_and_an_empty_tree():
+    tree = SumTree(10)
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="empty"):
+        tree.sample(4, rng)
+    tree.update([3], [1.0])
+    for bad, error in [(0, ValueError), (-2, ValueError), (2.0, TypeError), (True, TypeError)]:
+        with pytest.raises(error, match="batch_size"):
+            tree.sample(bad, rng)
+    for bad in (None, 0, np.random.RandomState(0)):
+        with pytest.raises(TypeError, match="rng"):
+            tree.sample(4, bad)
+    with pytest.raises(TypeError, match="stratified"):
+        tree.sample(4, rng, stratified=1)
+    assert tree.sample(4, rng).tolist() == [3, 3, 3, 3]
+
+
+def test_one_reduction_checks_of_indices_and_priorities():
+    # as_indices reads int64 as unsigned: negatives and huge unsigned values fail.
+    for bad in ([-1], [np.iinfo(np.int64).min], np.array([2**63 + 5], dtype=np.uint64), [10]):
+        with pytest.raises(ValueError, match=r"\[0, 10\)"):
+            sumtree_module.as_indices(bad, "indices", 10)
+    np.testing.assert_array_equal(sumtree_module.as_indices([0, 9], "indices", 10), [0, 9])
+    ok = np.array([0.0, 5e-324, 1.0, np.finfo(np.float64).max])
+    assert sumtree_module._finite_non_negative(ok)
+    for bad in (-5e-324, -1.0, -np.inf, np.inf, np.nan, -np.nan, -0.0):
+        assert not sumtree_module._finite_non_negative(np.array([1.0, bad]))
+    tree = SumTree(4)
+    tree.update([0, 1], [-0.0, 5e-324])  # -0.0 is stored as 0.0, a subnormal is kept
+    assert np.signbit(tree.leaves).tolist() == [False] * 4
+    assert tree.leaves[1] == 5e-324
 
 
 # ----------------------------------------------------------- property tests
