@@ -1,13 +1,18 @@
 """Benchmark: prioritized sampling with the sum tree vs ``Generator.choice(p=...)``.
 
-One operation = what a prioritized DQN does per learning step: draw 64
-transitions in proportion to their priorities, then write 64 new priorities.
+One operation = what a prioritized DQN does to its priorities per learning
+step: draw 64 transitions in proportion to their priorities, then write 64
+new priorities. The new priorities are drawn before timing (a pool of rows,
+used in turn by every variant): computing ``(|delta| + eps) ** alpha`` is the
+same line in every variant and is not sampling or updating, so it is left out
+of the tree and choice rows. The PER rows put it back.
 
 - ``choice``: ``rng.choice(n, 64, p=prio / prio.sum())`` then ``prio[idx] = new``,
   on the same priorities, timed in the same run (the baseline).
-- ``tree``: 64 stratified prefix sums, ``SumTree.find`` then ``SumTree.update``
-  (public, validated methods); and once with the defaults through the
-  unchecked ``_find`` / ``_update``, to show what the input checks cost.
+- ``tree``: ``SumTree.sample(64, rng)`` (stratified) then ``SumTree.update``,
+  the public, validated methods. Also with the defaults: ``find`` on queries
+  built outside the tree (``find`` checks them), and ``sample`` with the
+  unchecked ``_update``, to show what the input checks cost.
 - ``PER`` rows compare the whole public path, ``PrioritizedReplay.sample(64)``
   + ``update_priorities`` (batch gather, importance weights, priority formula,
   checks), with the same path written around ``choice``; their ratio is
@@ -59,25 +64,41 @@ def td_errors(rng: np.random.Generator, n: int) -> np.ndarray:
     return rng.standard_normal(n)
 
 
-def tree_op(tree: SumTree, rng: np.random.Generator, checked: bool = True):
-    """64 stratified queries, then 64 new priorities; ``checked=False`` skips the input checks."""
+class PriorityPool:
+    """New priorities drawn before timing: ``next()`` gives the next row of 64."""
+
+    def __init__(self, rng: np.random.Generator, rows: int = 512):
+        self.rows = (np.abs(td_errors(rng, rows * B).reshape(rows, B)) + EPS) ** ALPHA
+        self.k = 0
+
+    def next(self) -> np.ndarray:
+        self.k = (self.k + 1) % len(self.rows)
+        return self.rows[self.k]
+
+
+def tree_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool, variant: str = "sample"):
+    """``sample`` + ``update``; ``"find"``: own queries, checked by ``find``; ``"unchecked"``: ``_update``."""
     strata = np.arange(B)
-    find, update = (tree.find, tree.update) if checked else (tree._find, tree._update)
 
     def op():
+        tree.update(tree.sample(B, rng), pool.next())
+
+    def op_find():
         q = (strata + rng.random(B)) * (tree.total / B)
-        idx = find(q)
-        update(idx, (np.abs(td_errors(rng, B)) + EPS) ** ALPHA)
+        tree.update(tree.find(q), pool.next())
 
-    return op
+    def op_unchecked():
+        tree._update(tree.sample(B, rng), pool.next())
+
+    return {"sample": op, "find": op_find, "unchecked": op_unchecked}[variant]
 
 
-def choice_op(prio: np.ndarray, rng: np.random.Generator):
+def choice_op(prio: np.ndarray, rng: np.random.Generator, pool: PriorityPool):
     n = prio.size
 
     def op():
         idx = rng.choice(n, B, p=prio / prio.sum())
-        prio[idx] = (np.abs(td_errors(rng, B)) + EPS) ** ALPHA
+        prio[idx] = pool.next()
 
     return op
 
@@ -122,17 +143,19 @@ def main() -> None:
     for n in (2_000, 100_000, 1_000_000):
         rng = np.random.default_rng(0)
         prio0 = (np.abs(td_errors(rng, n)) + EPS) ** ALPHA
-        ops = {"choice": choice_op(prio0.copy(), rng)}
+        pool = PriorityPool(rng)
+        ops = {"choice": choice_op(prio0.copy(), rng, pool)}
         configs = [(k, 4096) for k in (2, 4, 8, 16, 32, 64)]
         configs += [(32, r) for r in (32, 1024, 16384)] + [(2, 2)]
         for k, r in configs:
             tree = SumTree(n, fanout=k, root_width=r)
             tree.update(np.arange(n), prio0)
-            ops[f"tree fanout={k} root_width={r} (depth {tree.depth})"] = tree_op(tree, rng)
+            ops[f"tree fanout={k} root_width={r} (depth {tree.depth})"] = tree_op(tree, rng, pool)
 
-        tree = SumTree(n)
-        tree.update(np.arange(n), prio0)
-        ops["tree defaults, without input checks"] = tree_op(tree, rng, checked=False)
+        for variant, label in [("find", "own queries through find"), ("unchecked", "_update")]:
+            tree = SumTree(n)
+            tree.update(np.arange(n), prio0)
+            ops[f"tree defaults, {label}"] = tree_op(tree, rng, pool, variant)
 
         per = PrioritizedReplay(n, obs_shape=3, beta_start=BETA, seed=0)
         zeros = np.zeros((n, 3))

@@ -105,12 +105,12 @@ _INF_BITS = np.float64(np.inf).view(np.uint64)
 
 
 def _finite_non_negative(values: np.ndarray) -> bool:
-    """Whether every float64 in ``values`` (no ``-0.0`` among them) is finite and ``>= 0``.
+    """Whether every float64 in ``values`` is finite and ``>= 0``, and none is ``-0.0``.
 
     One reduction instead of a ``min`` and a ``max``: read as unsigned
     integers, the IEEE-754 bit patterns of ``+0.0 <= x < inf`` are exactly the
-    integers below the pattern of ``+inf``; a negative number has its sign
-    bit (2**63) set, and a NaN lies above ``+inf``.
+    integers below the pattern of ``+inf``; a negative number (and ``-0.0``)
+    has its sign bit (2**63) set, and a NaN lies above ``+inf``.
     """
     return bool(values.view(np.uint64).max() < _INF_BITS)
 
@@ -197,6 +197,7 @@ class SumTree:
         self._root_prefix = np.zeros(self._levels[0].size + 1)
         self._root_prefix_stale = False
         self._strata = np.arange(0)  # 0, 1, ..., B - 1 for stratified sampling, cached
+        self._before_row = np.arange(0)  # see _find
 
     # ------------------------------------------------------------------ reads
     def _prefix(self) -> np.ndarray:
@@ -263,11 +264,12 @@ class SumTree:
             vals = vals.reshape(1)
         if vals.shape != idx.shape:
             raise ValueError(f"values must have the shape of indices {idx.shape}, got {vals.shape}")
-        vals = vals + 0.0  # a copy, and -0.0 becomes 0.0: same bits every time
         if vals.size and not _finite_non_negative(vals):
             if not np.all(np.isfinite(vals)):
                 raise ValueError("values (priorities) must be finite, got NaN or inf")
-            raise ValueError(f"values (priorities) must be >= 0, got {vals.min()}")
+            if not np.all(vals >= 0):
+                raise ValueError(f"values (priorities) must be >= 0, got {vals.min()}")
+            vals = vals + 0.0  # only -0.0 failed the quick check: store it as 0.0
         self._update(idx, vals)
 
     def _update(self, idx: np.ndarray, vals: np.ndarray) -> None:
@@ -343,11 +345,13 @@ class SumTree:
             return node
         q = q - prefix.take(node)  # mass left of the child (prefix[0] = 0)
 
-        # Flat position of prefix[b, -1], the entry before row b's first one.
-        before_row = np.arange(-1, q.size * self.fanout - 1, self.fanout)
+        # Flat position of prefix[b, -1], the entry before row b's first one (cached).
+        if self._before_row.size != q.size:
+            self._before_row = np.arange(-1, q.size * self.fanout - 1, self.fanout)
+        before_row = self._before_row
         for d in range(1, self.depth + 1):
             children = self._levels[d].take(node, axis=0)  # (B, fanout)
-            prefix = children.cumsum(axis=1)
+            prefix = np.add.accumulate(children, axis=1)  # cumsum, without its dispatch
             above = prefix > q[:, None]
             # First child whose prefix sum exceeds q; its value is > 0
             # because prefix[c] > q >= prefix[c - 1].
@@ -406,7 +410,7 @@ class SumTree:
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         if not isinstance(stratified, bool | np.bool_):
             raise TypeError(f"stratified must be a bool, got {stratified!r}")
-        total = self.total
+        total = self._prefix()[-1]
         if total <= 0.0:
             raise ValueError("cannot sample from an empty SumTree (every priority is 0)")
         u = rng.random(batch_size)
