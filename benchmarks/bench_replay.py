@@ -77,7 +77,10 @@ class PriorityPool:
 
 
 def tree_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool, variant: str = "sample"):
-    """``sample`` + ``update``; ``"find"``: own queries, checked by ``find``; ``"unchecked"``: ``_update``."""
+    """``sample`` + ``update``.
+
+    ``"find"``: queries built here, checked by ``find``; ``"unchecked"``: ``_update``.
+    """
     strata = np.arange(B)
 
     def op():

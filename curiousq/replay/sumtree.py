@@ -19,8 +19,8 @@ goes with the number of levels: a wide tree is much faster. Here
 - the root may have up to ``root_width`` children (4096 by default). Every
   query visits the root, so its children are found with one
   ``numpy.searchsorted`` on one prefix-sum array, with no gather at all; the
-  price is one ``cumsum`` over the root's children after each update, which
-  is cheap next to another level.
+  price is one running sum over the root's children after each update,
+  which is cheap next to another level.
 
 A capacity of one million then needs 2 levels below the root (31,250 leaf
 rows, 977 root children) instead of 20 for a binary tree, and a capacity up
@@ -32,6 +32,21 @@ Storage: ``_levels[0]`` is the root's children, shape ``(R,)``. For
 ``j`` holds the values of the children of node ``j`` at depth ``d``, and
 flattening it gives the values of the nodes at depth ``d + 1``. The leaves
 are the flattened last level (leaves past ``capacity`` are padding, always 0).
+The root's prefix sums are kept with a leading 0, ``[0, p_0, p_0 + p_1, ...]``,
+so that the mass left of child ``c`` is entry ``c`` for every ``c``.
+
+Sampling: :meth:`SumTree.sample` draws a batch the way prioritized replay
+does (stratified), building its queries itself, so they need no checks;
+:meth:`SumTree.find` descends for queries of your own and checks them.
+
+Speed on small arrays
+---------------------
+A call into NumPy costs about a microsecond whatever it computes on 64
+values, so the code counts calls: the running sums are ``np.add.accumulate``
+and the row sums ``np.add.reduce``, the ufuncs that ``np.cumsum`` and
+``np.sum`` call after a few microseconds of dispatch (same results, bit for
+bit), and the input checks use one reduction each (see
+:func:`as_indices` and :func:`_finite_non_negative`).
 
 Floating point: recompute *and* guard
 -------------------------------------
@@ -61,6 +76,7 @@ DEFAULT_ROOT_WIDTH = 4096
 
 
 _INTEGER = (int, np.integer)
+_BOOL = (bool, np.bool_)
 
 
 def _check_int(value: object, name: str, minimum: int) -> int:
@@ -176,7 +192,7 @@ class SumTree:
         self.capacity = _check_int(capacity, "capacity", 1)
         self.fanout = _check_int(fanout, "fanout", 2)
         self.root_width = _check_int(root_width, "root_width", 2)
-        if not isinstance(track_min, bool | np.bool_):
+        if not isinstance(track_min, _BOOL):
             raise TypeError(f"track_min must be a bool, got {track_min!r}")
         self.track_min = bool(track_min)
 
@@ -191,6 +207,9 @@ class SumTree:
         self._levels = [np.zeros(shape) for shape in shapes]
         # Min-tree of the same shape; +inf means "no positive leaf below".
         self._mins = [np.full(shape, np.inf) for shape in shapes] if self.track_min else []
+        # Flat views of every level (the same memory), for writes by node index.
+        self._flat_levels = [level.reshape(-1) for level in self._levels]
+        self._flat_mins = [level.reshape(-1) for level in self._mins]
         # 0 then the prefix sums of the root's children, shape (R + 1,),
         # recomputed in place when an update has made it stale. The leading 0
         # is the mass left of child 0.
@@ -223,13 +242,13 @@ class SumTree:
     @property
     def leaves(self) -> np.ndarray:
         """Read-only view of the priorities, shape (capacity,) float64."""
-        view = self._levels[-1].reshape(-1)[: self.capacity]
+        view = self._flat_levels[-1][: self.capacity]
         view.flags.writeable = False
         return view
 
     def get(self, indices: object) -> np.ndarray:
         """Priorities of the given leaves, shape (B,) float64."""
-        return self._levels[-1].reshape(-1)[as_indices(indices, "indices", self.capacity)]
+        return self._flat_levels[-1][as_indices(indices, "indices", self.capacity)]
 
     # ----------------------------------------------------------------- writes
     def update(self, indices: object, values: object) -> None:
@@ -274,27 +293,32 @@ class SumTree:
 
     def _update(self, idx: np.ndarray, vals: np.ndarray) -> None:
         """:meth:`update` without the checks: idx int64 in range, vals finite >= 0."""
-        leaves = self._levels[-1].reshape(-1)
+        leaves = self._flat_levels[-1]
         leaves[idx] = vals
         # NumPy does not say which value lands when an index repeats; if a
         # repeated index got different values, write them again, last one wins.
         if idx.size > 1 and (leaves.take(idx) != vals).any():
             idx, vals = _last_write_wins(idx, vals)
             leaves[idx] = vals
-        self._propagate(self._levels, idx, np.add.reduce)  # = np.sum, without its dispatch
+        self._propagate(self._levels, self._flat_levels, idx, np.add.reduce)  # np.sum's ufunc
         if self.track_min:
-            self._mins[-1].reshape(-1)[idx] = np.where(vals > 0, vals, np.inf)
-            self._propagate(self._mins, idx, np.minimum.reduce)
+            self._flat_mins[-1][idx] = np.where(vals > 0, vals, np.inf)
+            self._propagate(self._mins, self._flat_mins, idx, np.minimum.reduce)
         self._root_prefix_stale = True
 
-    def _propagate(self, levels: list[np.ndarray], idx: np.ndarray, op) -> None:
-        """Recompute the ancestors of the leaves ``idx`` (already written) with ``op``."""
+    def _propagate(
+        self, levels: list[np.ndarray], flats: list[np.ndarray], idx: np.ndarray, op
+    ) -> None:
+        """Recompute the ancestors of the leaves ``idx`` (already written) with ``op``.
+
+        ``flats`` are flat views of ``levels``.
+        """
         node = idx
         for d in range(self.depth, 0, -1):
             node = node // self.fanout  # the parents (rows of level d) that changed
             # Recompute each parent from all its children: no running deltas.
             # A repeated parent gathers the same row, so it gets the same value.
-            levels[d - 1].reshape(-1)[node] = op(levels[d].take(node, axis=0), axis=1)
+            flats[d - 1][node] = op(levels[d].take(node, axis=0), axis=1)
 
     # ---------------------------------------------------------------- queries
     def find(self, prefix_sums: object) -> np.ndarray:
@@ -329,17 +353,19 @@ class SumTree:
             raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
         return self._find(q)
 
-    def _find(self, q: np.ndarray) -> np.ndarray:
+    def _find(self, q: np.ndarray, ascending: bool = False) -> np.ndarray:
         """The batched descent for queries ``q`` (B,) float64; needs ``total > 0``.
 
         Any ``q >= 0`` is safe, even slightly above the total: the guard sends
-        it to the last child of positive value.
+        it to the last child of positive value. ``ascending=True`` promises
+        that ``q`` does not decrease (stratified queries), so that the root's
+        guard reads the last child found instead of the largest.
         """
         # Root: one searchsorted over the prefix sums of its children.
         prefix = self._prefix()
         width = prefix.size - 1
         node = prefix[1:].searchsorted(q, side="right")  # first child with prefix > q
-        if node.max() == width:  # guard: some q >= total
+        if (node[-1] if ascending else node.max()) == width:  # guard: some q >= total
             node[node == width] = np.flatnonzero(self._levels[0])[-1]
         if self.depth == 0:
             return node
@@ -408,7 +434,7 @@ class SumTree:
         batch_size = _check_int(batch_size, "batch_size", 1)
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-        if not isinstance(stratified, bool | np.bool_):
+        if not isinstance(stratified, _BOOL):
             raise TypeError(f"stratified must be a bool, got {stratified!r}")
         total = self._prefix()[-1]
         if total <= 0.0:
@@ -420,4 +446,4 @@ class SumTree:
             self._strata = np.arange(batch_size)
         # The queries need no checks: each lies in [0, total], up to rounding
         # at the top, which the descent's guard handles.
-        return self._find((self._strata + u) * (total / batch_size))
+        return self._find((self._strata + u) * (total / batch_size), ascending=True)

@@ -104,6 +104,20 @@ def test_query_at_total_skips_trailing_zero_leaves_at_every_level():
     assert tree.find([tree.total, 2.9999999999999996, 1.0, 0.999]).tolist() == [1, 1, 1, 0]
 
 
+def test_ascending_queries_at_the_total_are_guarded_too():
+    # sample() tells the descent its queries are sorted; the root's guard then
+    # reads the last query's child. A last query at the total must still land
+    # on the last positive leaf, with trailing zero leaves and subtrees.
+    for capacity, fanout, root_width in [(64, 2, 2), (2000, 32, 4096), (5000, 16, 64)]:
+        tree = SumTree(capacity, fanout, root_width)
+        tree.update(np.arange(capacity // 2), np.linspace(1.0, 2.0, capacity // 2))
+        total = tree.total
+        q = np.array([0.0, total / 3, np.nextafter(total, 0.0), total])
+        got = tree._find(q, ascending=True)
+        np.testing.assert_array_equal(got, tree.find(q))
+        assert got[-1] == capacity // 2 - 1
+
+
 def test_guard_survives_inner_sums_that_drifted_from_the_leaves():
     # Simulate float drift: inner nodes a little larger than the sum of their
     # children, so a query can pass every child's prefix sum. The guard must
