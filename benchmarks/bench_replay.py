@@ -13,6 +13,9 @@ of the tree and choice rows. The PER rows put it back.
   the public, validated methods. Also with the defaults: ``find`` on queries
   built outside the tree (``find`` checks them), and ``sample`` with the
   unchecked ``_update``, to show what the input checks cost.
+- ``fused floor``: the same work hand-fused into one function on the tree's
+  arrays, without checks, guards or method calls (checked to leave the tree
+  exactly as the library does): the most any NumPy version of it could gain.
 - ``PER`` rows compare the whole public path, ``PrioritizedReplay.sample(64)``
   + ``update_priorities`` (batch gather, importance weights, priority formula,
   checks), with the same path written around ``choice``; their ratio is
@@ -96,6 +99,57 @@ def tree_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool, variant
     return {"sample": op, "find": op_find, "unchecked": op_unchecked}[variant]
 
 
+def fused_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool):
+    """``sample`` + ``_update`` hand-fused: the floor of what NumPy can do for the same work.
+
+    The same array operations on the tree's own arrays (a stratified descent,
+    the leaf writes, the parents recomputed, the root's running sum), written
+    as one function: no input checks, no guard against a query at or past a
+    row's sum, no check for repeated indices, no method calls. Its time is
+    what the arithmetic and NumPy's per-call cost come to here; the distance
+    from the library's row is what the checks and guards cost.
+    """
+    levels, flats, fanout, depth = tree._levels, tree._flat_levels, tree.fanout, tree.depth
+    prefix = tree._prefix()  # [0, running sums of the root's children]
+    strata = np.arange(B)
+    before_row = np.arange(-1, B * fanout - 1, fanout)
+
+    def op():
+        q = (strata + rng.random(B)) * (prefix[-1] / B)
+        node = prefix[1:].searchsorted(q, side="right")
+        if depth:
+            q = q - prefix.take(node)
+        for d in range(1, depth + 1):
+            rows = np.add.accumulate(levels[d].take(node, axis=0), axis=1)
+            child = (rows > q[:, None]).argmax(axis=1)
+            node = node * fanout + child
+            if d < depth:
+                q = q - np.where(child > 0, rows.take(before_row + child), 0.0)
+        flats[-1][node] = pool.next()
+        for d in range(depth, 0, -1):
+            node = node // fanout
+            flats[d - 1][node] = np.add.reduce(levels[d].take(node, axis=0), axis=1)
+        np.add.accumulate(levels[0], out=prefix[1:])
+
+    return op
+
+
+def check_fused_matches_the_library(n: int, prio: np.ndarray) -> None:
+    """The fused op leaves the tree exactly as ``sample`` + ``update`` do (same seed)."""
+    trees = [SumTree(n), SumTree(n)]
+    pools = [PriorityPool(np.random.default_rng(1)), PriorityPool(np.random.default_rng(1))]
+    rngs = [np.random.default_rng(2), np.random.default_rng(2)]
+    for tree in trees:
+        tree.update(np.arange(n), prio)
+    library, fused = tree_op(trees[0], rngs[0], pools[0]), fused_op(trees[1], rngs[1], pools[1])
+    for _ in range(20):
+        library()
+        fused()
+    for a, b in zip(trees[0]._levels, trees[1]._levels, strict=True):
+        assert np.array_equal(a, b), "the fused op does not match the library"
+    assert trees[0].total == trees[1]._prefix()[-1]
+
+
 def choice_op(prio: np.ndarray, rng: np.random.Generator, pool: PriorityPool):
     n = prio.size
 
@@ -159,6 +213,10 @@ def main() -> None:
             tree = SumTree(n)
             tree.update(np.arange(n), prio0)
             ops[f"tree defaults, {label}"] = tree_op(tree, rng, pool, variant)
+        check_fused_matches_the_library(n, prio0)
+        tree = SumTree(n)
+        tree.update(np.arange(n), prio0)
+        ops["fused floor (no checks, guards, methods)"] = fused_op(tree, rng, pool)
 
         per = PrioritizedReplay(n, obs_shape=3, beta_start=BETA, seed=0)
         zeros = np.zeros((n, 3))
