@@ -411,6 +411,8 @@ class SumTree:
         rng : numpy.random.Generator
             Source of the ``B`` uniforms.
         stratified : bool, default True
+            One query per equal segment of the total (``False``: ``B``
+            independent queries over the whole total).
 
         Returns
         -------
