@@ -46,7 +46,7 @@ values, so the code counts calls: the running sums are ``np.add.accumulate``
 and the row sums ``np.add.reduce``, the ufuncs that ``np.cumsum`` and
 ``np.sum`` call after a few microseconds of dispatch (same results, bit for
 bit), and the input checks use one reduction each (see
-:func:`as_indices` and :func:`_finite_non_negative`).
+:func:`as_indices` and :func:`_within`).
 
 Floating point: recompute *and* guard
 -------------------------------------
@@ -117,18 +117,20 @@ def as_indices(indices: object, name: str, high: int) -> np.ndarray:
     return idx
 
 
-_INF_BITS = np.float64(np.inf).view(np.uint64)
+_MAX_FINITE = float(np.finfo(np.float64).max)
 
 
-def _finite_non_negative(values: np.ndarray) -> bool:
-    """Whether every float64 in ``values`` is finite and ``>= 0``, and none is ``-0.0``.
+def _within(values: np.ndarray, upper: float) -> bool:
+    """Whether every float64 in ``values`` lies in ``[+0.0, upper]``, for ``0 <= upper < inf``.
 
     One reduction instead of a ``min`` and a ``max``: read as unsigned
-    integers, the IEEE-754 bit patterns of ``+0.0 <= x < inf`` are exactly the
-    integers below the pattern of ``+inf``; a negative number (and ``-0.0``)
-    has its sign bit (2**63) set, and a NaN lies above ``+inf``.
+    integers, the IEEE-754 bit patterns of non-negative floats are in the
+    order of their values, a negative number (and ``-0.0``) has its sign bit
+    (2**63) set, and a NaN or an infinity lies above every finite float. So
+    the largest pattern is at most that of ``upper`` exactly when every value
+    is. ``-0.0`` fails; callers that allow it check again, slowly.
     """
-    return bool(values.view(np.uint64).max() < _INF_BITS)
+    return bool(values.view(np.uint64).max() <= np.float64(upper).view(np.uint64))
 
 
 def _last_write_wins(idx: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -283,7 +285,7 @@ class SumTree:
             vals = vals.reshape(1)
         if vals.shape != idx.shape:
             raise ValueError(f"values must have the shape of indices {idx.shape}, got {vals.shape}")
-        if vals.size and not _finite_non_negative(vals):
+        if vals.size and not _within(vals, _MAX_FINITE):  # finite, >= 0
             if not np.all(np.isfinite(vals)):
                 raise ValueError("values (priorities) must be finite, got NaN or inf")
             if not np.all(vals >= 0):
@@ -349,8 +351,10 @@ class SumTree:
         total = self.total
         if total <= 0.0:
             raise ValueError("cannot query an empty SumTree (every priority is 0)")
-        if q.size and not (q.min() >= 0.0 and q.max() <= total):  # NaN fails too
-            raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
+        if q.size and not _within(q, total):
+            if not (q.min() >= 0.0 and q.max() <= total):  # NaN fails too
+                raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
+            q = q + 0.0  # only -0.0 failed the quick check: it is the query 0
         return self._find(q)
 
     def _find(self, q: np.ndarray, ascending: bool = False) -> np.ndarray:
