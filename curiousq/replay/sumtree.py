@@ -117,20 +117,26 @@ def as_indices(indices: object, name: str, high: int) -> np.ndarray:
     return idx
 
 
-_MAX_FINITE = float(np.finfo(np.float64).max)
+def _float_bits(x: float) -> np.uint64:
+    """The IEEE-754 bit pattern of ``x`` as a float64, read as an unsigned integer."""
+    return np.float64(x).view(np.uint64)
 
 
-def _within(values: np.ndarray, upper: float) -> bool:
-    """Whether every float64 in ``values`` lies in ``[+0.0, upper]``, for ``0 <= upper < inf``.
+_MAX_FINITE_BITS = _float_bits(np.finfo(np.float64).max)
 
-    One reduction instead of a ``min`` and a ``max``: read as unsigned
-    integers, the IEEE-754 bit patterns of non-negative floats are in the
-    order of their values, a negative number (and ``-0.0``) has its sign bit
-    (2**63) set, and a NaN or an infinity lies above every finite float. So
-    the largest pattern is at most that of ``upper`` exactly when every value
-    is. ``-0.0`` fails; callers that allow it check again, slowly.
+
+def _within(values: np.ndarray, upper_bits: np.uint64) -> bool:
+    """Whether every float64 in ``values`` lies in ``[+0.0, upper]``.
+
+    ``upper_bits`` is ``_float_bits(upper)``. One reduction instead of a
+    ``min`` and a ``max``: read as unsigned integers, the bit patterns of
+    non-negative floats are in the order of their values, a negative number
+    (and ``-0.0``) has its sign bit (2**63) set, and a NaN or an infinity lies
+    above every finite float. So the largest pattern is at most that of
+    ``upper`` (``0 <= upper < inf``) exactly when every value is. ``-0.0``
+    fails; callers that allow it check again, slowly.
     """
-    return bool(values.view(np.uint64).max() <= np.float64(upper).view(np.uint64))
+    return bool(values.view(np.uint64).max() <= upper_bits)
 
 
 def _last_write_wins(idx: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -285,7 +291,7 @@ class SumTree:
             vals = vals.reshape(1)
         if vals.shape != idx.shape:
             raise ValueError(f"values must have the shape of indices {idx.shape}, got {vals.shape}")
-        if vals.size and not _within(vals, _MAX_FINITE):  # finite, >= 0
+        if vals.size and not _within(vals, _MAX_FINITE_BITS):  # finite, >= 0
             if not np.all(np.isfinite(vals)):
                 raise ValueError("values (priorities) must be finite, got NaN or inf")
             if not np.all(vals >= 0):
@@ -351,7 +357,7 @@ class SumTree:
         total = self.total
         if total <= 0.0:
             raise ValueError("cannot query an empty SumTree (every priority is 0)")
-        if q.size and not _within(q, total):
+        if q.size and not _within(q, _float_bits(total)):
             if not (q.min() >= 0.0 and q.max() <= total):  # NaN fails too
                 raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
             q = q + 0.0  # only -0.0 failed the quick check: it is the query 0

@@ -327,14 +327,16 @@ def test_one_reduction_checks_of_indices_and_priorities():
         with pytest.raises(ValueError, match=r"\[0, 10\)"):
             sumtree_module.as_indices(bad, "indices", 10)
     np.testing.assert_array_equal(sumtree_module.as_indices([0, 9], "indices", 10), [0, 9])
-    within = sumtree_module._within
+    def within(values, upper):
+        return sumtree_module._within(np.array(values), sumtree_module._float_bits(upper))
+
     top = np.finfo(np.float64).max
-    assert within(np.array([0.0, 5e-324, 1.0, top]), top)
+    assert within([0.0, 5e-324, 1.0, top], top)
     for bad in (-5e-324, -1.0, -np.inf, np.inf, np.nan, -np.nan, -0.0):
-        assert not within(np.array([1.0, bad]), top)
-    assert within(np.array([0.0, 2.5, 3.0]), 3.0)
-    assert not within(np.array([0.0, np.nextafter(3.0, 4.0)]), 3.0)
-    assert within(np.array([0.0]), 0.0) and not within(np.array([5e-324]), 0.0)
+        assert not within([1.0, bad], top)
+    assert within([0.0, 2.5, 3.0], 3.0)
+    assert not within([0.0, np.nextafter(3.0, 4.0)], 3.0)
+    assert within([0.0], 0.0) and not within([5e-324], 0.0)
     tree = SumTree(4)
     tree.update([0, 1], [-0.0, 5e-324])  # -0.0 is stored as 0.0, a subnormal is kept
     assert tree.find([-0.0, 0.0, 5e-324]).tolist() == [1, 1, 1]  # -0.0 is the query 0
