@@ -327,6 +327,7 @@ def test_one_reduction_checks_of_indices_and_priorities():
         with pytest.raises(ValueError, match=r"\[0, 10\)"):
             sumtree_module.as_indices(bad, "indices", 10)
     np.testing.assert_array_equal(sumtree_module.as_indices([0, 9], "indices", 10), [0, 9])
+
     def within(values, upper):
         return sumtree_module._within(np.array(values), sumtree_module._float_bits(upper))
 
