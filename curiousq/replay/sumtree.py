@@ -357,10 +357,10 @@ class SumTree:
         total = self.total
         if total <= 0.0:
             raise ValueError("cannot query an empty SumTree (every priority is 0)")
+        # The quick check fails on -0.0 too; the slow one lets it through (it is 0).
         if q.size and not _within(q, _float_bits(total)):
             if not (q.min() >= 0.0 and q.max() <= total):  # NaN fails too
                 raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
-            q = q + 0.0  # only -0.0 failed the quick check: it is the query 0
         return self._find(q)
 
     def _find(self, q: np.ndarray, ascending: bool = False) -> np.ndarray:
