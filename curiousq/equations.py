@@ -2,7 +2,8 @@ r"""One small pure function per numbered equation of the paper.
 
 Zhao et al., "Application of an Improved Double Q-Learning Algorithm in Ground
 Mobile Robots", *Symmetry* 2025. The equation numbers are the paper's; the
-restored forms are in ``shared/paper/NOTES.md``. Everything else in curiousq
+restored forms are on the documentation's paper page (the text extraction
+lost most symbols) and in the equation index. Everything else in curiousq
 calls these functions instead of writing the maths a second time, so an
 engineer can test a framework implementation against them number for number.
 
@@ -346,6 +347,80 @@ def _double_q_target(
 # ----------------------------------------------------------------------------
 
 
+def optimal_state_value(policy_values: np.ndarray) -> np.ndarray | float:
+    r"""Eq. 6: the optimal state value is the best value any policy reaches.
+
+    .. math:: V^*(s) = \max_\pi V_\pi(s)
+
+    A definition rather than an algorithm: given the values of a finite set of
+    policies, it takes the maximum over the policies, state by state. With a
+    greedy policy on an exact ``Q*`` this is the same number as eq. 8,
+    :func:`state_value`.
+
+    Parameters
+    ----------
+    policy_values : array, shape (n_policies,) or (n_policies, ...)
+        ``V_pi(s)`` of each policy (axis 0) at each state (the other axes).
+
+    Returns
+    -------
+    float, or array of shape ``policy_values.shape[1:]``.
+
+    Examples
+    --------
+    >>> optimal_state_value(np.array([[1.0, 5.0], [3.0, 2.0]]))
+    array([3., 5.])
+    """
+    values = np.asarray(policy_values)
+    if values.dtype.kind not in "fiu" or values.dtype == np.bool_:
+        raise TypeError(f"policy_values must be real numbers, got dtype {values.dtype}")
+    if values.ndim == 0 or values.shape[0] == 0:
+        raise ValueError(
+            f"policy_values needs a non-empty first axis of policies, got shape {values.shape}"
+        )
+    if np.any(np.isnan(values)):
+        raise ValueError("policy_values must not contain NaN")
+    v = values.astype(np.float64, copy=False).max(axis=0)
+    return float(v) if np.ndim(v) == 0 else v
+
+
+def q_from_value_and_advantage(v: ArrayLike, a: np.ndarray) -> np.ndarray:
+    r"""Eq. 7: the action value is the state value plus the advantage.
+
+    .. math:: Q^*(s, a) = V^*(s) + A^*(s, a)
+
+    The plain sum, without the identifiability term of eq. 10-11 (see
+    :func:`dueling_aggregate`): with it, any constant moved from ``A`` to ``V``
+    gives the same ``Q``, which is why the dueling network cannot use it as is.
+
+    Parameters
+    ----------
+    v : float or array, shape (...,)
+        ``V*(s)``; broadcast over the action axis of ``a``.
+    a : array, shape (..., n_actions)
+        ``A*(s, .)``.
+
+    Returns
+    -------
+    array, shape of ``a``.
+
+    Examples
+    --------
+    >>> q_from_value_and_advantage(np.array([1.0, 2.0]), np.array([[0.0, -1.0], [-3.0, 0.0]]))
+    array([[ 1.,  0.],
+           [-1.,  2.]])
+    """
+    a = _actions_last("a", a)
+    v = np.asarray(v)
+    if v.dtype.kind != "f":
+        v = v.astype(np.float64)
+    if v.shape != a.shape[:-1]:
+        raise ValueError(
+            f"v of shape {v.shape} must be the batch shape {a.shape[:-1]} of a {a.shape}"
+        )
+    return v[..., None] + a
+
+
 def state_value(q: np.ndarray) -> np.ndarray | float:
     r"""Eq. 8: under a deterministic (greedy) policy, :math:`V(s) = \max_a Q(s, a)`.
 
@@ -477,12 +552,46 @@ def hoeffding_probability(counts: ArrayLike, u: ArrayLike) -> np.ndarray | float
     return float(p) if np.ndim(p) == 0 else p
 
 
-def ucb_uncertainty(t: int, counts: ArrayLike) -> np.ndarray | float:
-    r"""Eq. 14-15: the uncertainty bonus, with :math:`p = 1/t` and the paper's +1.
+def hoeffding_uncertainty(p: ArrayLike, counts: ArrayLike) -> np.ndarray | float:
+    r"""Eq. 14: eq. 13 solved for the uncertainty, :math:`U(a) = \sqrt{-\log p / (2 N(a))}`.
 
-    Eq. 14 solves eq. 13 for U: :math:`U = \sqrt{-\log p / (2 N)}`. With
+    The width ``U`` such that, after ``N(a)`` rewards in [0, 1], the true mean
+    exceeds the sample mean by more than ``U`` with probability at most ``p``
+    (the inverse of :func:`hoeffding_probability`). Eq. 15 then chooses
+    :math:`p = 1/t` and adds 1 to the count: :func:`ucb_uncertainty`.
+
+    Parameters
+    ----------
+    p : float or array in (0, 1]
+    counts : int or array, ``>= 1``
+        ``N(a)``; eq. 14 divides by it (eq. 15's +1 is what allows 0).
+
+    Returns
+    -------
+    float, or array of the broadcast shape of ``p`` and ``counts``.
+
+    Examples
+    --------
+    >>> round(hoeffding_uncertainty(np.exp(-2.0), 4), 12)
+    0.5
+    """
+    p = np.asarray(p, dtype=np.float64)
+    counts = np.asarray(counts, dtype=np.float64)
+    if not np.all((p > 0.0) & (p <= 1.0)):
+        raise ValueError(f"p must be in (0, 1], got {p}")
+    if not np.all(np.isfinite(counts) & (counts >= 1.0)):
+        raise ValueError("counts must be finite and >= 1 (eq. 14 divides by N(a))")
+    u = np.sqrt(-np.log(p) / (2.0 * counts))
+    return float(u) if np.ndim(u) == 0 else u
+
+
+def ucb_uncertainty(t: int, counts: ArrayLike) -> np.ndarray | float:
+    r"""Eq. 15: the uncertainty bonus, eq. 14 with :math:`p = 1/t` and the paper's +1.
+
+    Eq. 14 (:func:`hoeffding_uncertainty`) solves eq. 13 for U:
+    :math:`U = \sqrt{-\log p / (2 N)}`. With
     :math:`p = 1/t` and +1 on the count against division by zero (eq. 15, our
-    reading, NOTES.md):
+    reading of the paper's text, see the docs' paper page):
 
     .. math:: U(a) = \sqrt{\frac{\log t}{2\,(N(a) + 1)}}
 
@@ -565,6 +674,102 @@ def count_bonus(counts: ArrayLike, kind: str = "inverse") -> np.ndarray | float:
     else:
         raise ValueError(f"kind must be 'inverse' or 'sqrt', got {kind!r}")
     return float(r) if np.ndim(r) == 0 else r
+
+
+# ----------------------------------------------------------------------------
+# The ICM's two models (eq. 19, 21-22)
+# ----------------------------------------------------------------------------
+
+
+def _phi_batch(name: str, phi: np.ndarray) -> np.ndarray:
+    phi = np.asarray(phi)
+    if phi.dtype.kind != "f":
+        phi = phi.astype(np.float64)
+    if phi.ndim != 2:
+        raise ValueError(f"{name} must have shape (B, d), got {phi.shape}")
+    return phi
+
+
+def forward_model(
+    f: Callable[[np.ndarray], np.ndarray], phi: np.ndarray, actions: np.ndarray, n_actions: int
+) -> np.ndarray:
+    r"""Eq. 19, the ICM forward model: :math:`\hat\phi(s_{t+1}) = f(\phi(s_t), a_t; \theta_F)`.
+
+    What the equation fixes is the model's input: the features of the state
+    and the action as a one-hot vector, side by side, ``[phi | one_hot(a)]``
+    (the paper's "7 x 64 x 3" = 3 state entries + 4 actions). ``f`` is any
+    network mapping that ``(B, d + n_actions)`` input to ``(B, d)``; in
+    :mod:`curiousq.curiosity` it is a 64-unit MLP.
+
+    Parameters
+    ----------
+    f : callable, (B, d + n_actions) -> (B, d)
+    phi : array, shape (B, d)
+        :math:`\phi(s_t)`.
+    actions : int array, shape (B,), values in [0, n_actions)
+    n_actions : int >= 1
+
+    Returns
+    -------
+    array, shape (B, d): the predicted :math:`\hat\phi(s_{t+1})`.
+
+    Examples
+    --------
+    >>> forward_model(lambda x: x[:, :2] + x[:, 2:4], np.zeros((1, 2)), np.array([1]), 2)
+    array([[0., 1.]])
+    """
+    phi = _phi_batch("phi", phi)
+    if isinstance(n_actions, bool) or not isinstance(n_actions, int | np.integer) or n_actions < 1:
+        raise ValueError(f"n_actions must be an integer >= 1, got {n_actions!r}")
+    actions = np.asarray(actions)
+    if not np.issubdtype(actions.dtype, np.integer):
+        raise TypeError(f"actions must be integers, got dtype {actions.dtype}")
+    if actions.shape != phi.shape[:1]:
+        raise ValueError(f"actions must have shape ({phi.shape[0]},), got {actions.shape}")
+    if actions.size and (actions.min() < 0 or actions.max() >= n_actions):
+        raise ValueError(f"actions must be in [0, {n_actions}), got {actions}")
+    one_hot = np.eye(n_actions, dtype=phi.dtype)[actions]
+    pred = np.asarray(f(np.concatenate([phi, one_hot], axis=1)))
+    if pred.shape != phi.shape:
+        raise ValueError(f"f must return the shape of phi {phi.shape}, got {pred.shape}")
+    return pred
+
+
+def inverse_model(
+    g: Callable[[np.ndarray], np.ndarray], phi: np.ndarray, phi_next: np.ndarray
+) -> np.ndarray:
+    r"""Eq. 21, the ICM inverse model: :math:`\hat a_t = g(\phi(s_t), \phi(s_{t+1}); \theta_I)`.
+
+    ``g`` maps the two feature vectors side by side, ``[phi | phi_next]`` of
+    shape ``(B, 2 d)`` (the paper's "6 x 64 x 4"), to one logit per action;
+    :math:`\hat a_t` is their softmax, the distribution over the action that
+    led from :math:`s_t` to :math:`s_{t+1}`. Eq. 22 trains :math:`\theta_I` to
+    minimise the cross-entropy :math:`L_I` of eq. 26 (:func:`inverse_loss`).
+
+    Parameters
+    ----------
+    g : callable, (B, 2 d) -> (B, n_actions)
+    phi, phi_next : array, shape (B, d)
+
+    Returns
+    -------
+    array, shape (B, n_actions): probabilities, each row sums to 1.
+
+    Examples
+    --------
+    >>> g = lambda x: x[:, 2:] - x[:, :2]  # logits phi(s') - phi(s)
+    >>> inverse_model(g, np.zeros((1, 2)), np.array([[0.0, np.log(3.0)]]))
+    array([[0.25, 0.75]])
+    """
+    phi = _phi_batch("phi", phi)
+    phi_next = _phi_batch("phi_next", phi_next)
+    _same_shape("phi", phi, "phi_next", phi_next)
+    logits = _actions_last(
+        "the logits of g", np.asarray(g(np.concatenate([phi, phi_next], axis=1)))
+    )
+    if logits.ndim != 2 or logits.shape[0] != phi.shape[0]:
+        raise ValueError(f"g must return (B={phi.shape[0]}, n_actions), got {logits.shape}")
+    return np.exp(_log_softmax(logits))
 
 
 # ----------------------------------------------------------------------------
@@ -740,6 +945,9 @@ def inverse_loss(
 ) -> np.ndarray | float:
     r"""Eq. 26, the ICM inverse loss: cross-entropy of the true action under the softmax.
 
+    Eq. 22, :math:`\min_{\theta_I} L_I(\hat a_t, a_t)`, is the inverse model's
+    training objective: this loss, minimised over the inverse model's weights.
+
     .. math:: L_I = -\sum_i a_{t,i} \log \hat a_{t,i}, \qquad
               \hat a_t = \mathrm{softmax}(\text{logits})
 
@@ -837,8 +1045,16 @@ EQUATIONS: dict[str, Equation] = {
             r"\tilde y_t = r_t + \gamma Q(s_{t+1}, \arg\max_a Q(s_{t+1}, a; w); w^-)",
             double_q_target,
         ),
-        Equation("5", "advantage", r"A(s,a) = Q(s,a) - V(s)", advantage),
-        Equation("8", "greedy state value", r"V(s) = \max_a Q(s,a)", state_value),
+        Equation("5", "advantage", r"A^*(s,a) = Q^*(s,a) - V^*(s)", advantage),
+        Equation("6", "optimal state value", r"V^*(s) = \max_\pi V_\pi(s)", optimal_state_value),
+        Equation(
+            "7",
+            "value plus advantage",
+            r"Q^*(s,a) = V^*(s) + A^*(s,a)",
+            q_from_value_and_advantage,
+        ),
+        Equation("8", "greedy state value", r"V^*(s) = \max_a Q^*(s,a)", state_value),
+        Equation("9", "the greedy advantage peaks at 0", r"\max_a A^*(s,a) = 0", advantage),
         Equation(
             "10",
             "identifiable decomposition",
@@ -858,7 +1074,12 @@ EQUATIONS: dict[str, Equation] = {
             boltzmann_probabilities,
         ),
         Equation("13", "Hoeffding bound", r"p = \exp(-2 N(a) U(a)^2)", hoeffding_probability),
-        Equation("14", "UCB uncertainty", r"U(a) = \sqrt{-\log p / (2 N(a))}", ucb_uncertainty),
+        Equation(
+            "14",
+            "Hoeffding solved for the uncertainty",
+            r"U(a) = \sqrt{-\log p / (2 N(a))}",
+            hoeffding_uncertainty,
+        ),
         Equation(
             "15",
             "UCB uncertainty with p = 1/t",
@@ -868,7 +1089,25 @@ EQUATIONS: dict[str, Equation] = {
         Equation("16", "greedy selection", r"a_t = \arg\max_a Q(a)", ucb_select),
         Equation("17", "UCB selection", r"a_t = \arg\max_a [Q(a) + c U(a)]", ucb_select),
         Equation("18", "count-based intrinsic reward", r"r_i = 1 / N(s_t)", count_bonus),
+        Equation(
+            "19",
+            "ICM forward model",
+            r"\hat\phi(s_{t+1}) = f(\phi(s_t), a_t; \theta_F)",
+            forward_model,
+        ),
         Equation("20", "total reward", r"R = e_{scale} r_e + i_{scale} r_i", total_reward),
+        Equation(
+            "21",
+            "ICM inverse model",
+            r"\hat a_t = g(\phi(s_t), \phi(s_{t+1}); \theta_I)",
+            inverse_model,
+        ),
+        Equation(
+            "22",
+            "inverse objective (the loss of eq. 26, minimised)",
+            r"\min_{\theta_I} L_I(\hat a_t, a_t)",
+            inverse_loss,
+        ),
         Equation(
             "23",
             "curiosity reward",
@@ -893,6 +1132,9 @@ EQUATIONS: dict[str, Equation] = {
         Equation("ICM", "overall ICM loss", r"L = (1 - \beta) L_I + \beta L_F", icm_loss),
     ]
 }
-"""Paper equation number -> :class:`Equation`. Eq. 6, 7 and 9 are definitions
-realised by eq. 5, 8 and 10; eq. 19, 21 and 22 are the ICM's networks
-(:mod:`curiousq.curiosity`)."""
+"""Paper equation number -> :class:`Equation`, all 26 in order, then ``"ICM"``
+(the overall ICM loss, unnumbered in the paper). Two numbers can share a
+function: eq. 3-4 (the Double DQN target and its bound), 5 and 9 (the
+advantage and its zero maximum), 10-11, 16-17 (``c = 0`` is greedy) and 22, 26
+(the inverse loss and the objective that minimises it). Eq. 19 and 21 take the
+network as an argument; :mod:`curiousq.curiosity` supplies trained ones."""

@@ -80,9 +80,28 @@ CASES: dict[str, list] = {
         ),
     ],
     "5": [case(np.array([1.0, 3.0, 2.0]), expected=np.array([-2.0, 0.0, -1.0]))],
+    "6": [
+        # two policies, two states: the better of (1, 3) and of (5, 2)
+        case(np.array([[1.0, 5.0], [3.0, 2.0]]), expected=np.array([3.0, 5.0])),
+        case(np.array([-4.0, -1.5, -2.0]), expected=-1.5),  # one state, three policies
+        case(np.array([[2, 7]]), expected=np.array([2.0, 7.0])),  # one policy: its own values
+    ],
+    "7": [
+        # [1 + 0, 1 - 1], [2 - 3, 2 + 0]
+        case(
+            np.array([1.0, 2.0]),
+            np.array([[0.0, -1.0], [-3.0, 0.0]]),
+            expected=np.array([[1.0, 0.0], [-1.0, 2.0]]),
+        ),
+        case(0.5, np.array([0.0, -0.5, 2.0]), expected=np.array([0.5, 0.0, 2.5])),
+    ],
     "8": [
         case(np.array([[1.0, 3.0], [4.0, 0.0]]), expected=np.array([3.0, 4.0])),
         case(np.array([-2.0, -5.0]), expected=-2.0),
+    ],
+    "9": [
+        # the greedy action's advantage is 0, the others are below
+        case(np.array([[1.0, 3.0], [-2.0, -7.0]]), expected=np.array([[-2.0, 0.0], [0.0, -5.0]])),
     ],
     "10": [
         # 1 + [0, 2] - 2
@@ -112,10 +131,15 @@ CASES: dict[str, list] = {
         case(np.array([0, 1]), 1.0, expected=np.array([1.0, math.exp(-2.0)])),
     ],
     "14": [
-        # p = 1/t = 1/4: sqrt(ln 4 / (2 (N + 1))) = sqrt(1.386294/2), sqrt(1.386294/4)
-        case(4, np.array([0, 1]), expected=np.array([0.8325546111576977, 0.5887050112577373])),
+        # sqrt(-ln e^-2 / (2 * 4)) = sqrt(2 / 8) = 1/2
+        case(math.exp(-2.0), 4, expected=0.5),
+        # p = 1 is certainty: no width at all; p = e^-8, N = 1 and 4: sqrt(4), sqrt(1)
+        case(1.0, np.array([1, 7]), expected=np.array([0.0, 0.0])),
+        case(math.exp(-8.0), np.array([1, 4]), expected=np.array([2.0, 1.0])),
     ],
     "15": [
+        # p = 1/t = 1/4: sqrt(ln 4 / (2 (N + 1))) = sqrt(1.386294/2), sqrt(1.386294/4)
+        case(4, np.array([0, 1]), expected=np.array([0.8325546111576977, 0.5887050112577373])),
         case(1, np.array([0, 3]), expected=np.array([0.0, 0.0])),  # log 1 = 0
         case(3, 2, expected=math.sqrt(math.log(3.0) / 6.0)),
     ],
@@ -141,6 +165,16 @@ CASES: dict[str, list] = {
         case(np.array([1, 4]), kind="sqrt", expected=np.array([1.0, 0.5])),
         case(5, expected=0.2),
     ],
+    "19": [
+        # f reads the input [phi | one_hot(a)]: phi + 10 * (the action's column)
+        case(
+            lambda x: x[:, :2] + 10.0 * x[:, 2:4],
+            np.array([[1.0, 2.0], [3.0, 4.0]]),
+            np.array([1, 0]),
+            2,
+            expected=np.array([[1.0, 12.0], [13.0, 4.0]]),
+        ),
+    ],
     "20": [
         case(500.0, 1.0, expected=200.6),  # Table 1: 0.4 * 500 + 0.6 * 1
         case(
@@ -150,6 +184,19 @@ CASES: dict[str, list] = {
             1.0,
             expected=np.array([251.0, -23.0]),
         ),
+    ],
+    "21": [
+        # logits phi' - phi = (0, ln 3): softmax (1/4, 3/4); (0, 0): (1/2, 1/2)
+        case(
+            lambda x: x[:, 2:] - x[:, :2],
+            np.array([[1.0, 1.0], [0.0, 2.0]]),
+            np.array([[1.0, 1.0 + math.log(3.0)], [0.0, 2.0]]),
+            expected=np.array([[0.25, 0.75], [0.5, 0.5]]),
+        ),
+    ],
+    "22": [
+        # the objective's value at the current weights: -log(3/4)
+        case(np.array([[math.log(3.0), 0.0]]), np.array([0]), expected=math.log(4.0 / 3.0)),
     ],
     "23": [
         # eta / 2 * (1 + 4) with eta = 2
@@ -310,6 +357,73 @@ def test_eq13_15_ucb_uncertainty_inverts_hoeffding():
     np.testing.assert_allclose(eq.hoeffding_probability(counts + 1, u), 1.0 / t)
 
 
+def test_eq14_hoeffding_uncertainty_inverts_eq13():
+    counts = np.array([1, 2, 5, 40])
+    for p in (1e-6, 0.05, 0.5, 1.0):
+        u = eq.hoeffding_uncertainty(p, counts)
+        np.testing.assert_allclose(eq.hoeffding_probability(counts, u), p, rtol=1e-12)
+
+
+def test_eq15_is_eq14_with_p_one_over_t_and_one_more_count():
+    t, counts = 37, np.array([0, 1, 6])
+    np.testing.assert_array_equal(
+        eq.ucb_uncertainty(t, counts), eq.hoeffding_uncertainty(1.0 / t, counts + 1)
+    )
+
+
+def test_eq6_optimal_value_is_eq8_for_the_greedy_policies_of_a_q_table():
+    # the deterministic policies of a one-step problem: V_pi(s) = Q(s, pi(s));
+    # the best of them is max_a Q(s, a), eq. 8
+    q = np.random.default_rng(4).normal(size=(5, 3))
+    policy_values = np.stack([q[:, a] for a in range(3)])  # policy "always a"
+    np.testing.assert_array_equal(eq.optimal_state_value(policy_values), eq.state_value(q))
+
+
+def test_eq7_inverts_eq5_and_eq9_holds():
+    q = np.random.default_rng(5).normal(size=(6, 4))
+    v, a = eq.state_value(q), eq.advantage(q)
+    np.testing.assert_allclose(eq.q_from_value_and_advantage(v, a), q, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(a.max(axis=-1), np.zeros(6))  # eq. 9
+
+
+def test_eq7_is_not_identifiable_unlike_eq10():
+    # a constant moved from A to V leaves eq. 7's Q unchanged: V and A cannot be told apart
+    v, a = np.array([1.0, -2.0]), np.array([[0.5, -1.0], [0.0, 3.0]])
+    np.testing.assert_allclose(
+        eq.q_from_value_and_advantage(v + 2.0, a - 2.0), eq.q_from_value_and_advantage(v, a)
+    )
+    # eq. 10 forces max_a A = 0 instead, so its Q does not depend on A's offset
+    np.testing.assert_array_equal(eq.dueling_aggregate(v, a), eq.dueling_aggregate(v, a + 5.0))
+
+
+def test_eq19_21_models_see_the_papers_input_layouts():
+    seen = {}
+
+    def f(x):
+        seen["f"] = x
+        return x[:, :3]
+
+    def g(x):
+        seen["g"] = x
+        return np.zeros((x.shape[0], 4))
+
+    phi = np.arange(6, dtype=np.float32).reshape(2, 3)
+    eq.forward_model(f, phi, np.array([3, 0]), 4)
+    assert seen["f"].shape == (2, 7) and seen["f"].dtype == np.float32  # "7 x 64 x 3"
+    np.testing.assert_array_equal(seen["f"][:, 3:], [[0, 0, 0, 1], [1, 0, 0, 0]])
+    probs = eq.inverse_model(g, phi, phi + 1)
+    assert seen["g"].shape == (2, 6)  # "6 x 64 x 4"
+    np.testing.assert_array_equal(seen["g"][:, 3:], phi + 1)
+    np.testing.assert_allclose(probs, 0.25)
+
+
+def test_eq22_inverse_objective_falls_along_its_gradient():
+    # minimising L_I over the logits (a linear g's output): the gradient is softmax - one_hot
+    logits, actions = np.array([[0.3, -1.0, 2.0]]), np.array([1])
+    step = np.exp(eq.log_softmax(logits)) - np.eye(3)[actions]
+    assert eq.inverse_loss(logits - 0.1 * step, actions) < eq.inverse_loss(logits, actions)
+
+
 def test_ucb_uncertainty_monotone():
     u = eq.ucb_uncertainty(100, np.arange(10))
     assert np.all(np.diff(u) < 0)  # more tries, less uncertainty
@@ -394,6 +508,19 @@ def test_td_loss_reductions_agree():
 # ----------------------------------------------------------------------------
 
 Q2 = np.array([0.0, 1.0])
+
+
+def _f(phi, actions, n_actions=2):
+    """Eq. 19 with the identity as the forward network."""
+    return eq.forward_model(lambda x: x, phi, actions, n_actions)
+
+
+def _g(phi, phi_next):
+    """Eq. 21 with the identity as the inverse network."""
+    return eq.inverse_model(lambda x: x, phi, phi_next)
+
+
+Z12 = np.zeros((1, 2))
 BAD = [
     # alpha outside (0, 1]
     (lambda: eq.q_learning_update(0.0, 1.0, Q2, 0.0, 0.9), ValueError, "alpha"),
@@ -455,6 +582,20 @@ BAD = [
     (lambda: eq.ucb_select(Q2, np.zeros(2), 3, c=-1.0), ValueError, "c must"),
     (lambda: eq.ucb_select(Q2, np.zeros(2), 3, c=np.inf), ValueError, "c must"),
     (lambda: eq.hoeffding_probability(-1, 0.5), ValueError, "counts"),
+    (lambda: eq.hoeffding_uncertainty(0.0, 2), ValueError, "p must"),
+    (lambda: eq.hoeffding_uncertainty(1.5, 2), ValueError, "p must"),
+    (lambda: eq.hoeffding_uncertainty(0.5, np.array([1, 0])), ValueError, "counts must be finite"),
+    (lambda: eq.optimal_state_value(np.zeros((0, 3))), ValueError, "policy_values needs"),
+    (lambda: eq.optimal_state_value(np.array([1.0, np.nan])), ValueError, "policy_values must"),
+    (lambda: eq.optimal_state_value(np.array([True])), TypeError, "policy_values must be real"),
+    (lambda: eq.q_from_value_and_advantage(np.zeros(3), np.zeros((2, 4))), ValueError, "v of"),
+    (lambda: _f(np.zeros(3), np.array([0])), ValueError, "phi must"),
+    (lambda: _f(Z12, np.array([2])), ValueError, "in \\["),
+    (lambda: _f(Z12, np.array([0])), ValueError, "f must"),  # identity: 3 columns, not 2
+    (lambda: _f(Z12, np.array([0]), n_actions=0), ValueError, "n_actions"),
+    (lambda: _f(Z12, np.array([0.0])), TypeError, "actions"),
+    (lambda: _g(Z12, np.zeros((1, 3))), ValueError, "phi of"),
+    (lambda: eq.inverse_model(lambda x: x[0], Z12, Z12), ValueError, "g must"),
     (lambda: eq.count_bonus(0), ValueError, "counts"),
     (lambda: eq.count_bonus(np.array([1.0, np.nan])), ValueError, "counts"),
     (lambda: eq.count_bonus(2, kind="log"), ValueError, "kind"),
