@@ -1,0 +1,99 @@
+"""``curiousq.exercises``: the checker accepts the right answer, rejects wrong ones, and
+lets a stub through as "not done yet"."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from curiousq.exercises import EXERCISES, check, reveal
+
+NAMES = sorted(EXERCISES)
+
+
+def perturbed(value):
+    """The value, slightly wrong: +1e-3 on floats, +1 on integers (first entry of a tuple)."""
+    if isinstance(value, tuple):
+        return (perturbed(value[0]), *value[1:])
+    arr = np.asarray(value)
+    if arr.dtype.kind in "biu":
+        return arr + 1
+    return arr + 1e-3
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_reference_passes(name, capsys):
+    assert check(name, EXERCISES[name].reference) is True
+    assert f"✓ {name}" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_wrong_answer_fails(name):
+    reference = EXERCISES[name].reference
+    with pytest.raises(AssertionError, match=f"{name}: case 0 differs"):
+        check(name, lambda **kw: perturbed(reference(**kw)))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_stub_is_not_done_yet(name, capsys):
+    def stub(**kwargs):
+        raise NotImplementedError
+
+    assert check(name, stub) is False
+    assert "not done yet" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_cases_are_seeded(name):
+    ex = EXERCISES[name]
+    a = ex.cases(np.random.default_rng([0, 3]))
+    b = ex.cases(np.random.default_rng([0, 3]))
+    assert a.keys() == b.keys()
+    for key in a:
+        assert np.array_equal(np.asarray(a[key]), np.asarray(b[key]))
+    # the signature lists the arguments the student's function receives
+    assert set(a) == {s.strip() for s in ex.signature.split(",")}
+
+
+def test_wrong_shape_fails():
+    with pytest.raises(AssertionError, match="differs"):
+        check("state_value", lambda q: q.max(axis=-1, keepdims=True))
+
+
+def test_changing_the_inputs_in_place_does_no_harm():
+    def vandal(q_sa, reward, q_next, alpha, gamma, terminated):
+        out = q_sa + alpha * (reward + gamma * np.where(terminated, 0, q_next.max(1)) - q_sa)
+        q_sa[...] = np.nan  # the checker passed a copy
+        return out
+
+    assert check("q_learning_update", vandal) is True
+
+
+def test_other_errors_propagate():
+    def broken(q):
+        raise ZeroDivisionError("mine")
+
+    with pytest.raises(ZeroDivisionError, match="mine"):
+        check("state_value", broken)
+
+
+def test_bad_arguments():
+    with pytest.raises(KeyError, match="no exercise 'nope'"):
+        check("nope", lambda: None)
+    with pytest.raises(TypeError, match="fn must be a function"):
+        check("state_value", 3)
+    with pytest.raises(ValueError, match="n_cases must be a positive int"):
+        check("state_value", np.max, n_cases=0)
+
+
+def test_every_notebook_has_exercises():
+    assert {ex.notebook for ex in EXERCISES.values()} == {f"{i:02d}" for i in range(11)}
+
+
+def test_reveal(capsys):
+    assert reveal(None, 3.0) is None
+    assert "write your prediction" in capsys.readouterr().out
+    assert reveal(0.5, 0.52) is True
+    assert reveal(0.5, 0.9) is False
+    assert reveal("left", "left") is True
+    assert reveal("up", 0.9) is False
