@@ -431,6 +431,11 @@ def state_value(q: np.ndarray) -> np.ndarray | float:
     Returns
     -------
     float or array, shape (B,)
+
+    Examples
+    --------
+    >>> state_value(np.array([[1.0, 3.0], [4.0, 0.0]]))
+    array([3., 4.])
     """
     q = _actions_last("q", q)
     v = q.max(axis=-1)
@@ -447,6 +452,11 @@ def advantage(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     array, same shape as ``q``; its maximum over the last axis is 0.
+
+    Examples
+    --------
+    >>> advantage(np.array([1.0, 3.0, 2.0]))
+    array([-2.,  0., -1.])
     """
     q = _actions_last("q", q)
     return q - q.max(axis=-1, keepdims=True)
@@ -544,6 +554,11 @@ def hoeffding_probability(counts: ArrayLike, u: ArrayLike) -> np.ndarray | float
 
     The probability that the true mean exceeds the sample mean by more than
     ``u`` after ``counts`` samples of rewards in [0, 1].
+
+    Examples
+    --------
+    >>> round(hoeffding_probability(2, 0.5), 6)  # exp(-2 * 2 * 0.25) = exp(-1)
+    0.367879
     """
     counts = np.asarray(counts, dtype=np.float64)
     if np.any(counts < 0):

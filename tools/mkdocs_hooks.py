@@ -2,8 +2,10 @@
 
 1. A page that contains the marker ``<!-- EQUATION_INDEX -->`` gets it replaced
    by a table: each paper equation, its restored form, the function that
-   implements it, the library modules that call that function, and the tests
-   that exercise it. The table is computed at every build, so it cannot drift
+   implements it, the library modules that call that function (or its
+   unchecked private twin), the tests that exercise it, the notebook cell that
+   builds it by hand and asserts it against the function, and the guide pages
+   that teach it. The table is computed at every build, so it cannot drift
    from the code.
 2. Every notebook page is executed here, before mkdocs-jupyter renders it
    (which is configured with ``execute: false``). mkdocs-jupyter's own
@@ -49,62 +51,216 @@ def _uses_equations(text: str) -> bool:
     return "curiousq.equations" in text or "from curiousq import equations" in text
 
 
+def _equation_aliases(tree: ast.AST) -> tuple[set[str], dict[str, str]]:
+    """How a module refers to curiousq.equations: the names bound to the module
+    itself, and ``{local name: function name}`` for the functions it imports."""
+    modules, functions = set(), {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name == "curiousq.equations":
+                    modules.add(alias.asname or "curiousq.equations")
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            for alias in node.names:
+                if node.module == "curiousq" and alias.name == "equations":
+                    modules.add(alias.asname or "equations")
+                elif node.module == "curiousq.equations":
+                    functions[alias.asname or alias.name] = alias.name
+    return modules, functions
+
+
+def _calls_equation(node: ast.AST, names: set[str], aliases: tuple[set[str], dict]) -> bool:
+    """Whether ``node``'s code refers to a curiousq.equations function among ``names``
+    (``equations.name``, ``eq.name``, or a name imported from the module)."""
+    modules, functions = aliases
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.Attribute) and sub.attr in names:
+            if ast.unparse(sub.value) in modules:
+                return True
+        elif isinstance(sub, ast.Name) and functions.get(sub.id) in names:
+            return True
+    return False
+
+
+def _names(name: str) -> set[str]:
+    """``name`` and, when curiousq.equations has one, its unchecked private twin ``_name``
+    (the agent calls ``_double_q_target``: the public function minus its checks)."""
+    import curiousq.equations
+
+    return {name} | ({f"_{name}"} if hasattr(curiousq.equations, f"_{name}") else set())
+
+
 def _mentions(name: str, folder: str) -> list[Path]:
-    """Files under ``folder`` that import curiousq.equations and use ``name``."""
-    pattern = re.compile(rf"\b{re.escape(name)}\b")
+    """Files under ``folder`` that call the equation ``name`` or its private twin."""
     found = []
     for path in _python_files(folder):
         text = path.read_text(encoding="utf-8")
-        if _uses_equations(text) and pattern.search(text):
-            found.append(path)
+        if _uses_equations(text):
+            tree = ast.parse(text)
+            if _calls_equation(tree, _names(name), _equation_aliases(tree)):
+                found.append(path)
     return found
 
 
 def _tests_using(name: str, number: str) -> list[str]:
-    """``file::test`` for each test function whose source (decorators included) names ``name``.
+    """``file::test`` for each test function whose code (decorators included) calls ``name``.
 
     A test parametrised over the registry itself (its decorators name
     ``EQUATIONS``) checks every equation: it is listed as ``test[number]``.
     """
     found = []
-    word = re.compile(rf"\b{re.escape(name)}\b")
     for path in _python_files("tests"):
         text = path.read_text(encoding="utf-8")
         if not _uses_equations(text):
             continue
+        tree = ast.parse(text)
+        aliases = _equation_aliases(tree)
         lines = text.splitlines()
-        for node in ast.walk(ast.parse(text)):
+        for node in ast.walk(tree):
             if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
                 first = min([node.lineno] + [d.lineno for d in node.decorator_list])
                 decorators = "\n".join(lines[first - 1 : node.lineno])
                 if "parametrize" in decorators and "EQUATIONS" in decorators:
                     found.insert(0, f"{path.relative_to(ROOT).as_posix()}::{node.name}[{number}]")
-                elif word.search("\n".join(lines[first - 1 : node.end_lineno])):
+                elif _calls_equation(node, {name}, aliases) or any(
+                    _calls_equation(d, {name}, aliases) for d in node.decorator_list
+                ):
                     found.append(f"{path.relative_to(ROOT).as_posix()}::{node.name}")
     return found
 
 
-def equation_index_markdown() -> str:
+# "eq. 12", "Eq. 3-4", "eqs. 5, 8 and 9", "equation 26", "(eq. 10–11)"
+_CITATION = re.compile(
+    r"\b(?:eqs?|equations?)\.?\s*(\d+(?:\s*(?:[-–]|,|and|&)\s*\d+)*)", re.IGNORECASE
+)
+
+
+def cited_numbers(text: str) -> set[str]:
+    """The equation numbers ``text`` cites; "ICM" when it names the overall ICM loss."""
+    found = set()
+    for group in _CITATION.findall(text):
+        for part in re.split(r"\s*(?:,|and|&)\s*", group):
+            lo, _, hi = re.sub(r"\s*[-–]\s*", "-", part).partition("-")
+            found.update(str(n) for n in range(int(lo), int(hi or lo) + 1))
+    if re.search(r"\b(?:overall|total|combined)\s+ICM\s+loss|\bicm_loss\b", text, re.I):
+        found.add("ICM")
+    return found
+
+
+def _notebooks() -> list[Path]:
+    return sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+
+
+@functools.cache
+def _notebook_cells(path: Path, mtime: float) -> list[tuple[str, str, ast.AST | None]]:
+    """``(cell_type, source, syntax tree or None)`` of each cell (``mtime`` keys the cache).
+
+    IPython's ``%magic`` and ``!shell`` lines are blanked before parsing."""
+    import json
+
+    cells = []
+    for c in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+        source = "".join(c["source"]) if isinstance(c["source"], list) else c["source"]
+        tree = None
+        if c["cell_type"] == "code":
+            python = re.sub(r"(?m)^\s*[%!].*$", "", source)
+            try:
+                tree = ast.parse(python)
+            except SyntaxError:
+                tree = None
+        cells.append((c["cell_type"], source, tree))
+    return cells
+
+
+def notebook_checks(name: str, number: str) -> list[tuple[Path, int]]:
+    """The notebook cells that build eq. ``number`` by hand and assert it against ``name``.
+
+    A code cell counts when it calls the library function ``name`` (imported
+    from curiousq.equations anywhere in the notebook), asserts (``assert`` or
+    ``np.testing.assert_*``), and it or the markdown cells directly above it
+    cite eq. ``number``. Returns ``(notebook, cell index from 1)`` pairs in
+    reading order.
+    """
+    found = []
+    for path in _notebooks():
+        cells = _notebook_cells(path, path.stat().st_mtime)
+        modules, functions = set(), {}
+        for _, _, tree in cells:
+            if tree is not None:
+                m, f = _equation_aliases(tree)
+                modules |= m
+                functions |= f
+        for i, (_, source, tree) in enumerate(cells):
+            if tree is None or "assert" not in source:
+                continue
+            if not _calls_equation(tree, {name}, (modules, functions)):
+                continue
+            context = [source]
+            j = i - 1
+            while j >= 0 and cells[j][0] == "markdown":
+                context.append(cells[j][1])
+                j -= 1
+            if number in cited_numbers("\n".join(context)):
+                found.append((path, i + 1))
+    return found
+
+
+def guide_pages(name: str) -> list[Path]:
+    """The guide pages (``docs/guide/*.md``) that name the function ``name`` in inline code."""
+    word = re.compile(rf"\b{re.escape(name)}\b")
+    found = []
+    for path in sorted((ROOT / "docs" / "guide").glob("*.md")):
+        text = re.sub(r"(?ms)^[ \t]*```.*?^[ \t]*```", "", path.read_text(encoding="utf-8"))
+        if any(word.search(span) for span in re.findall(r"`([^`]+)`", text)):
+            found.append(path)
+    return found
+
+
+def equation_index_rows() -> list[dict[str, object]]:
+    """One dict per registry entry, in order: what the index page shows of it."""
     from curiousq.equations import EQUATIONS
 
-    lines = [
-        "| eq. | what | restored form | function | used in | tests |",
-        "|---|---|---|---|---|---|",
-    ]
+    rows = []
     for eq in EQUATIONS.values():
         name = eq.function.__name__
-        users = [
-            p.relative_to(ROOT).as_posix()
-            for p in _mentions(name, "curiousq")
-            if p.name != "equations.py"
+        rows.append(
+            {
+                "number": eq.number,
+                "title": eq.title,
+                "latex": eq.latex,
+                "function": name,
+                "users": [
+                    p.relative_to(ROOT).as_posix()
+                    for p in _mentions(name, "curiousq")
+                    if p.name != "equations.py"
+                ],
+                "tests": _tests_using(name, eq.number),
+                "notebooks": notebook_checks(name, eq.number),
+                "guides": guide_pages(name),
+            }
+        )
+    return rows
+
+
+def equation_index_markdown() -> str:
+    lines = [
+        "| eq. | what | restored form | function | used in | tests | notebook | guide |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for row in equation_index_rows():
+        name, tests = row["function"], row["tests"]
+        notebooks = [
+            f"[{p.stem[:2]}, cell {cell}](notebooks/{p.name})" for p, cell in row["notebooks"][:2]
         ]
-        tests = _tests_using(name, eq.number)
+        guides = [f"[{p.stem}](guide/{p.name})" for p in row["guides"][:3]]
         lines.append(
-            f"| {eq.number} | {eq.title} | ${eq.latex}$ | "
+            f"| {row['number']} | {row['title']} | ${row['latex']}$ | "
             f"[`{name}`][curiousq.equations.{name}] | "
-            f"{'<br>'.join(f'`{u}`' for u in users) or '—'} | "
+            f"{'<br>'.join(f'`{u}`' for u in row['users']) or '—'} | "
             f"{'<br>'.join(f'`{t}`' for t in tests[:4]) or '**none**'}"
-            f"{f' (+{len(tests) - 4} more)' if len(tests) > 4 else ''} |"
+            f"{f' (+{len(tests) - 4} more)' if len(tests) > 4 else ''} | "
+            f"{'<br>'.join(notebooks) or '**none**'} | "
+            f"{'<br>'.join(guides) or '**none**'} |"
         )
     return "\n".join(lines)
 
