@@ -34,7 +34,7 @@ class TabularAgentAdapter:
     config : AgentConfig
         Uses ``lr`` (the tabular step size alpha, in (0, 1]), ``gamma``, the
         exploration schedule, ``count_bonus``, ``e_scale``, ``i_scale`` and
-        ``seed``; ``icm`` must be False.
+        ``seed``; ``icm`` and ``prioritized`` must be False and ``dueling`` None.
     name : str
 
     Examples
@@ -53,6 +53,10 @@ class TabularAgentAdapter:
             raise TypeError(f"config must be an AgentConfig, got {type(config).__name__}")
         if config.icm:
             raise ValueError("the tabular agent has no ICM: use icm=False")
+        if config.prioritized:
+            raise ValueError("the tabular agent has no replay memory: use prioritized=False")
+        if config.dueling is not None:
+            raise ValueError("the tabular agent has no network head: use dueling=None")
         if config.lr > 1.0:
             raise ValueError(
                 f"lr is the tabular step size alpha and must be in (0, 1], got {config.lr}"

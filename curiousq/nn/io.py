@@ -12,6 +12,8 @@ leaves half a file.
 from __future__ import annotations
 
 import os
+import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -111,14 +113,24 @@ def save_parameters(module: Module, path: str | os.PathLike[str]) -> Path:
 def load_arrays(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
     """Read every array of an ``.npz`` file, refusing pickled (object) arrays.
 
-    Raises ``ValueError`` naming the file and the key when an array would need
-    pickle, or when the file is not an ``.npz`` archive.
+    Raises ``ValueError`` naming the file (and the key, where there is one)
+    when an array would need pickle, or when the file is not an ``.npz``
+    archive: empty, truncated, corrupted (a bad CRC, a broken zip or ``.npy``
+    header), or a single ``.npy``. A missing file gives ``FileNotFoundError``.
     """
     path = Path(path)
+    if not path.is_file():
+        if path.exists():
+            raise ValueError(f"{path} is not a file")
+        raise FileNotFoundError(f"no such file: {path}")
     try:
         data = np.load(path, allow_pickle=False)
     except ValueError as err:  # a bare .npy holding objects, or not a NumPy file at all
         raise ValueError(f"{path} is not an .npz file that loads without pickle: {err}") from err
+    except (OSError, EOFError, zipfile.BadZipFile, zlib.error) as err:
+        raise ValueError(
+            f"{path} is not a readable .npz file (empty or truncated?): {err}"
+        ) from err
     if not isinstance(data, np.lib.npyio.NpzFile):
         raise ValueError(f"{path} is a single .npy array, expected an .npz archive of parameters")
     arrays = {}
@@ -127,9 +139,13 @@ def load_arrays(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
             try:
                 arrays[key] = data[key]
             except ValueError as err:
+                if "pickle" not in str(err):
+                    raise ValueError(f"{path}[{key!r}] is corrupted: {err}") from err
                 raise ValueError(
                     f"{path}[{key!r}] is an object array that would need pickle to load; refused"
                 ) from err
+            except (OSError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as err:
+                raise ValueError(f"{path}[{key!r}] is corrupted or truncated: {err}") from err
     return arrays
 
 

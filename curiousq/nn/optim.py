@@ -36,6 +36,7 @@ import math
 import numpy as np
 
 from curiousq.nn.module import Module
+from curiousq.validate import finite_number
 
 FLUSH_EVERY = 100
 
@@ -63,6 +64,10 @@ def _check_module(module: object) -> Module:
 
 
 def _check_positive(value: float, name: str, allow_zero: bool = False) -> float:
+    if isinstance(value, bool | np.bool_) or not isinstance(
+        value, int | float | np.integer | np.floating
+    ):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
     value = float(value)
     if not np.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
@@ -170,7 +175,11 @@ class Adam:
     ) -> None:
         self.module = _check_module(module)
         self.lr = _check_positive(lr, "lr")
-        if len(betas) != 2 or not all(0.0 <= float(b) < 1.0 for b in betas):
+        if (
+            not isinstance(betas, tuple | list)
+            or len(betas) != 2
+            or not all(0.0 <= finite_number(b, "betas") < 1.0 for b in betas)
+        ):
             raise ValueError(f"betas must be two numbers in [0, 1), got {betas!r}")
         self.beta1, self.beta2 = float(betas[0]), float(betas[1])
         self.eps = _check_positive(eps, "eps")
@@ -231,6 +240,8 @@ def _load_state(state: dict[str, np.ndarray], into: dict[str, np.ndarray], who: 
             )
         if value.dtype.kind != "f":
             raise ValueError(f"{who} state {key!r} must be floating, got dtype {value.dtype}")
+        if not np.isfinite(value).all():
+            raise ValueError(f"{who} state {key!r} holds NaN or inf")
     for key, target in into.items():
         target[...] = state[key]
     return int(t)

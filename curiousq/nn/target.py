@@ -17,6 +17,7 @@ with ``target = online.clone()``.
 from __future__ import annotations
 
 from curiousq.nn.module import Module
+from curiousq.validate import finite_number
 
 
 def _check_pair(target: Module, online: Module) -> None:
@@ -71,9 +72,7 @@ def soft_update(target: Module, online: Module, tau: float) -> None:
     True
     """
     _check_pair(target, online)
-    tau = float(tau)
-    if not 0.0 <= tau <= 1.0:
-        raise ValueError(f"tau must be in [0, 1], got {tau!r}")
+    tau = finite_number(tau, "tau", low=0, high=1)
     # Written as (1 - tau) target + tau online, so tau = 0 and tau = 1 are exact.
     flat = target.flat_params
     flat *= 1.0 - tau

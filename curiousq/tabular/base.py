@@ -22,18 +22,16 @@ from tqdm.auto import tqdm
 from curiousq.equations import _check_alpha, _check_gamma, argmax_ties
 from curiousq.explore import CountBonus, EpsilonGreedy
 from curiousq.files import atomic_write
+from curiousq.nn.io import load_arrays
 from curiousq.tabular.value_iteration import greedy_path
+from curiousq.validate import check_nbytes, finite_number, is_int, non_negative_int, positive_int
 
 # ``train`` returns these arrays, one entry per episode.
 HISTORY_KEYS = ("episode", "return", "length", "success")
 
 
 def _positive_int(name: str, value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if value < 1:
-        raise ValueError(f"{name} must be >= 1, got {value}")
-    return int(value)
+    return positive_int(value, name)
 
 
 def reached_goal(env: Any, terminated: bool, info: dict) -> bool:
@@ -92,6 +90,11 @@ class TabularAgent:
     ) -> None:
         self.n_states = _positive_int("n_states", n_states)
         self.n_actions = _positive_int("n_actions", n_actions)
+        # the tables (two at most) and the visit counts, before allocating any of them
+        check_nbytes(
+            8 * self.n_states * (2 * self.n_actions + 1),
+            f"a table of {self.n_states} states x {self.n_actions} actions",
+        )
         self.alpha = _check_alpha(alpha)
         self.gamma = _check_gamma(gamma)
         self.strategy = EpsilonGreedy(0.1) if strategy is None else strategy
@@ -101,9 +104,9 @@ class TabularAgent:
         if bonus is not None and not isinstance(bonus, CountBonus):
             raise TypeError(f"bonus must be a CountBonus or None, got {type(bonus).__name__}")
         self.bonus = bonus
-        if not np.isfinite(initial_q):
-            raise ValueError(f"initial_q must be finite, got {initial_q!r}")
-        self.initial_q = float(initial_q)
+        self.initial_q = finite_number(initial_q, "initial_q")
+        if seed is not None and not is_int(seed):
+            raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.state_visits = np.zeros(self.n_states, dtype=np.int64)
@@ -146,11 +149,35 @@ class TabularAgent:
     def _tables(self) -> dict[str, np.ndarray]:
         raise NotImplementedError
 
+    def _check_transition(
+        self, state: object, action: object, reward: object, next_state: object, terminated: object
+    ) -> tuple[int, int, float, int, bool]:
+        """The arguments of :meth:`learn`, checked: indices in range, a finite reward, a bool."""
+        s, s2 = self.state_index(state), self.state_index(next_state)
+        if not is_int(action):
+            raise TypeError(f"action must be an int, got {type(action).__name__} {action!r}")
+        if not 0 <= action < self.n_actions:  # type: ignore[operator]
+            raise ValueError(f"action must be in [0, {self.n_actions}), got {action}")
+        r = finite_number(reward, "reward")
+        if not isinstance(terminated, bool | np.bool_):
+            raise TypeError(f"terminated must be a bool, got {type(terminated).__name__}")
+        return s, int(action), r, s2, bool(terminated)  # type: ignore[call-overload]
+
+    @staticmethod
+    def _checked_value(value: float, state: int, action: int) -> float:
+        """An updated table entry, refused if it overflowed (huge rewards or initial values)."""
+        if not np.isfinite(value):
+            raise ValueError(
+                f"the update of Q({state}, {action}) gives {value}: the rewards or the table "
+                "values are too large to be added up in float64"
+            )
+        return value
+
     # -- acting --------------------------------------------------------------
     def state_index(self, observation: object) -> int:
         """Check a discrete observation and return it as an int."""
         obs = np.asarray(observation)
-        if obs.shape != () or not np.issubdtype(obs.dtype, np.integer):
+        if obs.shape != () or obs.dtype.kind not in "iu":
             raise TypeError(
                 f"observations must be integer state indices, got {observation!r} "
                 '(use GridWorld(..., observation="index"))'
@@ -164,7 +191,9 @@ class TabularAgent:
         """The exploring action (``strategy.select``) or, with ``greedy``, an arg-max.
 
         Ties in the greedy action are broken at random with the agent's generator.
+        ``state`` must be an int in ``[0, n_states)`` (see :meth:`state_index`).
         """
+        state = self.state_index(state)
         q = self.action_values(state)
         if greedy:
             return int(argmax_ties(q, self.rng))
@@ -293,20 +322,53 @@ class TabularAgent:
             )
 
     def load(self, path: str | os.PathLike) -> None:
-        """Restore what :meth:`save` wrote into this agent (same class and table size)."""
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            if meta["class"] != type(self).__name__:
-                raise ValueError(f"{path} holds a {meta['class']}, not a {type(self).__name__}")
-            tables = {name: data[name] for name in self._tables()}
-            visits = data["state_visits"]
-        for name, table in tables.items():
-            if table.shape != (self.n_states, self.n_actions):
+        """Restore what :meth:`save` wrote into this agent (same class and table size).
+
+        Everything is checked before anything is assigned: on a ``ValueError``
+        (naming the file and what is wrong) the agent is unchanged.
+        """
+        arrays = load_arrays(path)
+        expected = {"meta", "state_visits", *self._tables()}
+        missing, unexpected = sorted(expected - set(arrays)), sorted(set(arrays) - expected)
+        if missing or unexpected:
+            raise ValueError(
+                f"{path} is not a saved {type(self).__name__}: missing keys {missing}, "
+                f"unexpected keys {unexpected}"
+            )
+        try:
+            meta = json.loads(str(arrays["meta"]))
+            if not isinstance(meta, dict):
+                raise ValueError("meta is not a JSON object")
+            if meta.get("class") != type(self).__name__:
+                raise ValueError(f"it holds a {meta.get('class')!r}, not a {type(self).__name__}")
+            missing = sorted({"alpha", "gamma", "episode"} - set(meta))
+            if missing:
+                raise ValueError(f"meta has no {', '.join(missing)}")
+            alpha, gamma = _check_alpha(meta["alpha"]), _check_gamma(meta["gamma"])
+            episode = non_negative_int(meta["episode"], "meta episode")
+            shape = (self.n_states, self.n_actions)
+            tables = {}
+            for name in self._tables():
+                table = arrays[name]
+                if table.shape != shape or table.dtype.kind != "f":
+                    raise ValueError(
+                        f"table {name} is {table.dtype} of shape {table.shape}, "
+                        f"expected float64 of shape {shape}"
+                    )
+                if not np.isfinite(table).all():
+                    raise ValueError(f"table {name} holds NaN or inf")
+                tables[name] = table
+            visits = arrays["state_visits"]
+            if visits.shape != (self.n_states,) or visits.dtype.kind not in "iu":
                 raise ValueError(
-                    f"{path}: table {name} has shape {table.shape}, "
-                    f"expected {(self.n_states, self.n_actions)}"
+                    f"state_visits is {visits.dtype} of shape {visits.shape}, "
+                    f"expected integers of shape ({self.n_states},)"
                 )
+            if visits.size and visits.min() < 0:
+                raise ValueError("state_visits holds negative counts")
+        except (ValueError, TypeError) as err:
+            raise ValueError(f"{path}: {err}") from err
         for name, table in tables.items():
             getattr(self, name)[...] = table
         self.state_visits[...] = visits
-        self.alpha, self.gamma, self.episode = meta["alpha"], meta["gamma"], meta["episode"]
+        self.alpha, self.gamma, self.episode = alpha, gamma, episode

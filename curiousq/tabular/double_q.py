@@ -64,14 +64,21 @@ class DoubleQLearning(TabularAgent):
     def learn(
         self, state: int, action: int, reward: float, next_state: int, terminated: bool
     ) -> None:
-        """Eq. 2 on one table, chosen by a fair coin; the other evaluates."""
+        """Eq. 2 on one table, chosen by a fair coin; the other evaluates.
+
+        The arguments are checked as in :meth:`QLearning.learn` (before the coin is drawn).
+        """
+        state, action, reward, next_state, terminated = self._check_transition(
+            state, action, reward, next_state, terminated
+        )
         first, second = (self.q_a, self.q_b) if self.rng.random() < 0.5 else (self.q_b, self.q_a)
-        first[state, action] = double_q_update(
+        new = double_q_update(
             first[state, action],
             reward,
             first[next_state],
             second[next_state],
             self.alpha,
             self.gamma,
-            bool(terminated),
+            terminated,
         )
+        first[state, action] = self._checked_value(new, state, action)

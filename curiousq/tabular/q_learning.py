@@ -53,12 +53,21 @@ class QLearning(TabularAgent):
     def learn(
         self, state: int, action: int, reward: float, next_state: int, terminated: bool
     ) -> None:
-        """Eq. 1 on the entry ``(state, action)``."""
-        self.table[state, action] = q_learning_update(
+        """Eq. 1 on the entry ``(state, action)``.
+
+        Raises ``TypeError``/``ValueError`` for a state or action out of range,
+        a non-finite reward or a non-bool ``terminated`` (the table unchanged),
+        and ``ValueError`` if the new value would overflow to inf.
+        """
+        state, action, reward, next_state, terminated = self._check_transition(
+            state, action, reward, next_state, terminated
+        )
+        new = q_learning_update(
             self.table[state, action],
             reward,
             self.table[next_state],
             self.alpha,
             self.gamma,
-            bool(terminated),
+            terminated,
         )
+        self.table[state, action] = self._checked_value(new, state, action)
