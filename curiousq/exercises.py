@@ -537,16 +537,18 @@ def reveal(prediction: object, measured: object, what: str = "the result") -> bo
     """Print a predict-then-run exercise's ``prediction`` beside the ``measured`` value.
 
     Returns ``None`` (and asks for a prediction) while ``prediction`` is
-    ``None``; otherwise whether the two are equal (numbers: within 10 %).
+    ``None``; otherwise whether the two agree (numbers and arrays: within 10 %
+    or 0.01; anything else: ``==``).
     """
     if prediction is None:
         print(f"… write your prediction of {what} first (replace the None), then run this cell")
         return None
-    numbers = (int, float, np.number)
-    if isinstance(measured, numbers) and isinstance(prediction, numbers):
-        close = bool(np.isclose(float(prediction), float(measured), rtol=0.1))
-    else:
+    try:  # numbers and arrays of numbers: within 10 % (or 0.01)
+        p, m = np.asarray(prediction, float), np.asarray(measured, float)
+    except (TypeError, ValueError):  # words
         close = prediction == measured
+    else:
+        close = p.shape == m.shape and bool(np.allclose(p, m, 0.1, 0.01))
     verdict = "right" if close else "not quite"
     print(f"you predicted {prediction!r}; measured {_show(measured)}: {verdict}")
     return close

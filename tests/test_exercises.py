@@ -97,3 +97,6 @@ def test_reveal(capsys):
     assert reveal(0.5, 0.9) is False
     assert reveal("left", "left") is True
     assert reveal("up", 0.9) is False
+    assert reveal([0, 0, 0.5, 0.5], np.array([0.0, 0.001, 0.499, 0.5])) is True
+    assert reveal([1, 0], np.array([0.5, 0.5, 0.0])) is False
+    assert reveal(True, np.bool_(True)) is True
