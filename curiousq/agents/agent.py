@@ -51,6 +51,7 @@ from curiousq.nn import (
 from curiousq.nn.losses import _td_loss
 from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer
 from curiousq.replay.buffer import rng_state_array, set_rng_state
+from curiousq.validate import is_int
 
 
 class NonFiniteError(FloatingPointError):
@@ -198,7 +199,12 @@ class Agent:
         self.epsilon = self.config.epsilon_at(episode, episodes)
 
     def _as_batch(self, obs: object) -> np.ndarray:
-        x = np.asarray(obs, dtype=self.dtype)
+        try:
+            x = np.asarray(obs, dtype=self.dtype)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"observations must be arrays of numbers, got {type(obs).__name__}"
+            ) from None
         if x.ndim == 1:
             x = x[None]
         if x.ndim != 2 or x.shape[1] != self.obs_dim:
@@ -206,6 +212,8 @@ class Agent:
                 f"observations must have shape ({self.obs_dim},) or (B, {self.obs_dim}), "
                 f"got {np.shape(obs)}"
             )
+        if not np.isfinite(x).all():
+            raise ValueError("observations must be finite, got NaN or inf")
         return x
 
     def q_values(self, obs: object) -> np.ndarray:
@@ -222,11 +230,18 @@ class Agent:
 
         The distribution is :func:`curiousq.explore.epsilon_greedy_probabilities`.
         With ``explore=False`` the greedy action (ties: the first maximal index).
-        The random draw comes first, so an exploring step skips the network.
+        The random draw comes first, so an exploring step skips the network;
+        the observation is checked first, on every step: one observation of
+        shape ``(obs_dim,)`` or ``(1, obs_dim)``, finite.
         """
+        x = self._as_batch(obs)
+        if x.shape[0] != 1:
+            raise ValueError(
+                f"act takes one observation of shape ({self.obs_dim},), got {np.shape(obs)}"
+            )
         if explore and self.rng.random() < self.epsilon:
             return int(self.rng.integers(self.n_actions))
-        return int(np.argmax(self.q_values(obs)[0]))
+        return int(np.argmax(self.q_values(x)[0]))
 
     # ----------------------------------------------------------------- storing
     def observe(
@@ -252,7 +267,21 @@ class Agent:
         ------
         NonFiniteError
             The reward is NaN or infinite.
+        TypeError, ValueError
+            The action is not an int in ``[0, n_actions)``, the reward is not a
+            number, or an observation has the wrong shape or is not finite;
+            nothing is stored.
         """
+        if isinstance(action, np.ndarray) and action.ndim == 0:
+            action = action[()]
+        if not is_int(action):
+            raise TypeError(f"action must be an int, got {type(action).__name__} {action!r}")
+        if not 0 <= action < self.n_actions:
+            raise ValueError(f"action must be in [0, {self.n_actions}), got {action}")
+        if isinstance(reward, bool | np.bool_) or not isinstance(
+            reward, int | float | np.integer | np.floating
+        ):
+            raise TypeError(f"reward must be a real number, got {type(reward).__name__}")
         if not math.isfinite(reward):
             raise NonFiniteError(f"the environment's reward is {reward!r}")
         slot = self.replay.add(

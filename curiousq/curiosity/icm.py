@@ -195,9 +195,16 @@ class ICM:
         return s, a, s2
 
     def _obs(self, obs: object, name: str) -> np.ndarray:
-        x = np.asarray(obs, dtype=self.dtype)
+        try:
+            x = np.asarray(obs, dtype=self.dtype)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"{name} must be an array of numbers, got {type(obs).__name__}"
+            ) from None
         if x.ndim != 2 or x.shape[1] != self.obs_dim:
             raise ValueError(f"{name} must have shape (B, {self.obs_dim}), got {x.shape}")
+        if not np.isfinite(x).all():
+            raise ValueError(f"{name} must be finite, got NaN or inf")
         return x
 
     # ---------------------------------------------------------------- forward

@@ -33,6 +33,8 @@ def _float_array(x: object, name: str) -> np.ndarray:
         raise TypeError(f"{name} must be a float32 or float64 array, got dtype {x.dtype}")
     if x.ndim == 0 or x.shape[0] == 0:
         raise ValueError(f"{name} must hold a non-empty batch (batch first), got shape {x.shape}")
+    if not np.isfinite(x).all():
+        raise ValueError(f"{name} must be finite, got NaN or inf")
     return x
 
 

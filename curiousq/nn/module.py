@@ -73,7 +73,7 @@ def check_batch(
     """Check that ``x`` is a 2-D floating array ``(batch, n_features)`` of ``dtype``.
 
     Returns ``x`` unchanged (no copy). Raises ``TypeError`` for a non-array, a
-    non-float or a wrong dtype, ``ValueError`` for a wrong shape.
+    non-float or a wrong dtype, ``ValueError`` for a wrong shape or a NaN/inf entry.
     """
     if not isinstance(x, np.ndarray):
         raise TypeError(f"{name} must be a numpy array, got {type(x).__name__}")
@@ -91,6 +91,8 @@ def check_batch(
         )
     if n_features is not None and x.shape[1] != n_features:
         raise ValueError(f"{name} must have {n_features} features (columns), got shape {x.shape}")
+    if not np.isfinite(x).all():  # NaN or inf would propagate silently through every layer
+        raise ValueError(f"{name} must be finite, got NaN or inf in the batch")
     return x
 
 
