@@ -34,25 +34,30 @@ from curiousq.agents.presets import (
 )
 from curiousq.agents.tabular import TabularAgentAdapter
 from curiousq.agents.train import (
+    DIVERGENCE_FACTOR,
     EPISODE_KEYS,
     EVAL_KEYS,
+    DivergenceError,
     GreedyPath,
     TrainLog,
     evaluate,
     greedy_path,
     load_checkpoint,
     optimal_length,
+    run_identity,
     save_checkpoint,
     train,
 )
 
 __all__ = [
+    "DIVERGENCE_FACTOR",
     "EPISODE_KEYS",
     "EVAL_KEYS",
     "IMPROVEMENTS",
     "PRESETS",
     "Agent",
     "AgentConfig",
+    "DivergenceError",
     "GreedyPath",
     "Improvement",
     "NonFiniteError",
@@ -69,6 +74,7 @@ __all__ = [
     "make_agent",
     "make_env",
     "optimal_length",
+    "run_identity",
     "save_checkpoint",
     "train",
 ]

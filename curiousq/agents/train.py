@@ -20,6 +20,8 @@ state the checkpoint keeps. Checkpoints are written between episodes only.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import json
 import math
 import os
@@ -38,8 +40,19 @@ from curiousq.files import atomic_write
 from curiousq.nn.io import load_arrays
 from curiousq.replay.buffer import rng_state_array, set_rng_state
 from curiousq.tabular import reached_goal
+from curiousq.validate import finite_number
 
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
+"""Version 2 adds the identity of the run (environment, preset, dtype) to the file."""
+
+DIVERGENCE_FACTOR = 1e4
+"""Default of ``train(divergence_factor=...)``: how far past the reward scale is absurd.
+
+The largest |Q| any policy can have with rewards bounded by ``R`` is
+``R / (1 - gamma)``. Training stops with :class:`DivergenceError` when the
+batch mean of ``max_a Q`` exceeds ``DIVERGENCE_FACTOR`` times that bound, or
+the TD loss exceeds its square (the squared error of such a TD error).
+"""
 
 EPISODE_KEYS = (
     "episode",  # 0-based index of the episode
@@ -204,6 +217,15 @@ class GreedyPath:
         )
 
 
+class DivergenceError(NonFiniteError):
+    """Q-values or the TD loss grew absurdly large, or the optimiser's state stopped being finite.
+
+    A :class:`~curiousq.agents.NonFiniteError` (code that catches that one
+    catches this one too): the values are still finite, but training has
+    diverged and would only go on to overflow.
+    """
+
+
 def optimal_length(env: Any, start: Sequence[int] | None = None) -> float:
     """Shortest length from ``start`` (default the map's) to the goal in the env's motion model.
 
@@ -347,6 +369,7 @@ def train(
     resume: bool = False,
     progress: bool = True,
     log: TrainLog | None = None,
+    divergence_factor: float | None = DIVERGENCE_FACTOR,
 ) -> TrainLog:
     """Train ``agent`` on ``env`` until it has run ``episodes`` episodes in total.
 
@@ -389,6 +412,14 @@ def train(
         tqdm progress bar (return, success rate, epsilon).
     log : TrainLog, optional
         Log to append to (default a new one, or the checkpoint's when resuming).
+    divergence_factor : float > 1 or None, default :data:`DIVERGENCE_FACTOR`
+        The divergence guard: with the reward scale ``R`` (the largest
+        ``|e_scale r_e| + |i_scale r_i|`` seen so far in this call, at least 1),
+        training stops when an update's batch mean of ``max_a Q`` exceeds
+        ``limit = divergence_factor * R / (1 - gamma)`` in absolute value or
+        its TD loss exceeds ``limit ** 2``; and, after every episode, when a
+        parameter or the Adam state (moments) of the Q network or the ICM is
+        not finite. None turns the size checks off (the finiteness checks stay).
 
     Returns
     -------
@@ -399,6 +430,8 @@ def train(
     NonFiniteError
         A reward, TD loss or Q-value became NaN or infinite; the message
         names the episode and step.
+    DivergenceError
+        The divergence guard above (a subclass of NonFiniteError).
 
     Examples
     --------
@@ -423,6 +456,10 @@ def train(
             isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1
         ):
             raise ValueError(f"{name} must be None or a positive int, got {value!r}")
+    if divergence_factor is not None:
+        divergence_factor = finite_number(divergence_factor, "divergence_factor", low=1.0)
+    if not isinstance(resume, bool):
+        raise TypeError(f"resume must be a bool, got {type(resume).__name__}")
     if (checkpoint_every is not None or resume) and checkpoint_path is None:
         raise ValueError("checkpoint_every and resume need a checkpoint_path")
     callbacks = list(callbacks)
@@ -445,11 +482,13 @@ def train(
         desc=getattr(agent, "name", type(agent).__name__),
     )
     interrupted = False
+    guard = _Guard(agent, divergence_factor)
     try:
         for episode in bar:
             agent.begin_episode(episode, episodes)
             obs, _ = env.reset(seed=agent.env_seed if episode == 0 else None)
-            row = _run_episode(agent, env, obs, episode, max_episode_steps)
+            row = _run_episode(agent, env, obs, episode, max_episode_steps, guard)
+            guard.check_state(episode)
             agent.episode = episode + 1
             row.update(
                 episode=episode,
@@ -491,8 +530,70 @@ def train(
     return log
 
 
+class _Guard:
+    """The divergence guard of :func:`train` (see its ``divergence_factor``)."""
+
+    def __init__(self, agent: Any, factor: float | None) -> None:
+        cfg = agent.config
+        self.agent, self.factor = agent, factor
+        self.horizon = 1.0 / max(1.0 - float(cfg.gamma), 1e-3)  # R / (1 - gamma) bounds |Q|
+        self.e_scale, self.i_scale = abs(float(cfg.e_scale)), abs(float(cfg.i_scale))
+        self.reward_scale = 1.0
+
+    def see_reward(self, extrinsic: float, intrinsic: float) -> None:
+        r = self.e_scale * abs(extrinsic) + self.i_scale * abs(intrinsic)
+        if r > self.reward_scale:
+            self.reward_scale = r
+
+    def check_update(self, out: dict[str, float], episode: int, step: int) -> None:
+        """Scalars of one update against the limit (two comparisons: nothing per batch)."""
+        if self.factor is None:
+            return
+        self.see_reward(0.0, out.get("intrinsic", 0.0))
+        limit = self.factor * self.reward_scale * self.horizon
+        if abs(out["q_max"]) > limit or out["td_loss"] > limit * limit:
+            raise DivergenceError(
+                f"training diverged in episode {episode} at step {step}: batch mean max Q "
+                f"{out['q_max']:.3g}, TD loss {out['td_loss']:.3g}, beyond the limit |Q| <= "
+                f"{limit:.3g} (divergence_factor {self.factor:g} x reward scale "
+                f"{self.reward_scale:.3g} / (1 - gamma)); lower lr or turn on grad_clip"
+            )
+
+    def check_state(self, episode: int) -> None:
+        """After an episode: the networks' parameters and optimiser moments are finite."""
+        for name, array in _float_state(self.agent):
+            if not np.isfinite(array).all():
+                raise DivergenceError(
+                    f"training diverged in episode {episode}: {name} holds NaN or inf"
+                )
+
+
+def _float_state(agent: Any) -> list[tuple[str, np.ndarray]]:
+    """The parameter and optimiser vectors of an agent's networks (none for a table)."""
+    out = []
+    for owner, net, opt in (
+        ("Q network", getattr(agent, "online", None), getattr(agent, "optimizer", None)),
+        ("ICM", *((agent.icm.networks, agent.icm.optimizer) if agent.icm else (None, None))),
+    ):
+        if net is not None:
+            out.append((f"the {owner}'s parameters", net.flat_params))
+        for moment in ("m", "v"):
+            if opt is not None and hasattr(opt, moment):
+                out.append((f"the {owner}'s Adam state {moment}", getattr(opt, moment)))
+    table = getattr(agent, "table", None)
+    for name in ("q_a", "q_b"):
+        if table is not None and hasattr(table, name):
+            out.append((f"the table {name}", getattr(table, name)))
+    return out
+
+
 def _run_episode(
-    agent: Any, env: Any, obs: Any, episode: int, max_steps: int | None
+    agent: Any,
+    env: Any,
+    obs: Any,
+    episode: int,
+    max_steps: int | None,
+    guard: _Guard | None = None,
 ) -> dict[str, Any]:
     """Act, step and observe until the episode ends; the row of the log (without counters)."""
     cfg = agent.config
@@ -510,6 +611,10 @@ def _run_episode(
             raise NonFiniteError(
                 f"training stopped in episode {episode} at step {steps}: {err}"
             ) from err
+        if guard is not None:
+            guard.see_reward(float(reward), agent.last_bonus)
+            if out is not None:
+                guard.check_update(out, episode, steps)
         extrinsic += float(reward)
         bonus += agent.last_bonus
         collisions += bool(info.get("collided", False))
@@ -553,19 +658,110 @@ def _env_rng(env: Any) -> np.random.Generator:
     return rng
 
 
+_ENV_SETTINGS = (
+    "connectivity",
+    "observation",
+    "angle",
+    "sensing",
+    "window_radius",
+    "collision",
+    "max_steps",
+    "random_start",
+    "move_every",
+    "slip",
+)
+
+
+def _plain(value: Any) -> Any:
+    """A JSON-able, comparable form of a setting."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {k: _plain(v) for k, v in dataclasses.asdict(value).items()}
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.dtype | type):
+        return np.dtype(value).name if isinstance(value, np.dtype) else value.__name__
+    if isinstance(value, str | int | float | bool) or value is None:
+        return value
+    return repr(value)
+
+
+def run_identity(agent: Any, env: Any) -> dict[str, Any]:
+    """What a checkpoint belongs to: the environment (map and settings), the preset, the dtype.
+
+    For a grid world: a SHA-256 of the map's cells, start and goal, and its
+    settings (connectivity, observation, rewards, ...). For another
+    environment: its class, Gymnasium id and spaces. The agent's config is
+    compared separately (:meth:`~curiousq.agents.Agent.load_state_dict`).
+
+    Examples
+    --------
+    >>> from curiousq.agents import make_agent, make_env
+    >>> env = make_env("improved", "20x20-1")
+    >>> ident = run_identity(make_agent("improved", env), env)
+    >>> ident["preset"], ident["dtype"], ident["env"]["shape"]
+    ('improved', 'float64', [20, 20])
+    """
+    env_id: dict[str, Any] = {"class": type(env).__name__}
+    grid_map = getattr(env, "grid_map", None)
+    if grid_map is not None:
+        digest = hashlib.sha256(np.ascontiguousarray(grid_map.obstacles).tobytes())
+        digest.update(json.dumps([list(grid_map.shape), grid_map.start, grid_map.goal]).encode())
+        env_id["map"] = digest.hexdigest()
+        env_id["shape"] = [int(n) for n in grid_map.shape]
+        for name in _ENV_SETTINGS:
+            if hasattr(env, name):
+                env_id[name] = _plain(getattr(env, name))
+        env_id["rewards"] = _plain(getattr(env, "rewards", None))
+        env_id["dtype"] = _plain(getattr(env, "dtype", None))
+    else:
+        spec = getattr(env, "spec", None)
+        env_id["id"] = getattr(spec, "id", None)
+        env_id["observation_space"] = repr(getattr(env, "observation_space", None))
+        env_id["action_space"] = repr(getattr(env, "action_space", None))
+    dtype = getattr(agent, "dtype", None)
+    return {
+        "env": env_id,
+        "preset": str(getattr(agent, "name", type(agent).__name__)),
+        "dtype": np.dtype(dtype).name if dtype is not None else "float64",
+    }
+
+
+def _non_finite(arrays: dict[str, np.ndarray]) -> list[str]:
+    """Keys of the floating arrays that hold NaN or inf."""
+    return sorted(
+        k
+        for k, v in arrays.items()
+        if isinstance(v, np.ndarray) and v.dtype.kind == "f" and not np.isfinite(v).all()
+    )
+
+
 def save_checkpoint(
     path: str | os.PathLike, agent: Any, env: Any, log: TrainLog | None = None
 ) -> Path:
     """Write the agent, the environment's random state and the log to one ``.npz`` (atomically).
 
     Everything is a plain array (strings as 0-d unicode arrays): the file
-    loads with ``np.load(path, allow_pickle=False)``.
+    loads with ``np.load(path, allow_pickle=False)``. The file also records
+    :func:`run_identity`, so that it is only ever resumed into the same run.
+
+    Raises
+    ------
+    DivergenceError
+        The agent's state holds NaN or inf (a diverged state is not saved; the
+        previous checkpoint stays).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    arrays = {f"agent.{k}": v for k, v in agent.state_dict().items()}
+    state = agent.state_dict()
+    bad = _non_finite(state)
+    if bad:
+        raise DivergenceError(
+            f"not saving {path}: the agent's state holds NaN or inf in {', '.join(bad[:5])}"
+        )
+    arrays = {f"agent.{k}": v for k, v in state.items()}
     arrays["env_rng"] = rng_state_array(_env_rng(env))
     arrays["version"] = np.array(CHECKPOINT_VERSION)
+    arrays["identity"] = np.array(json.dumps(run_identity(agent, env), sort_keys=True))
     for k, v in (log or TrainLog()).to_arrays().items():
         arrays[f"log.{k}"] = v
     with atomic_write(path) as f:
@@ -574,10 +770,58 @@ def save_checkpoint(
 
 
 def load_checkpoint(path: str | os.PathLike, agent: Any, env: Any) -> TrainLog:
-    """Restore a :func:`save_checkpoint` file into ``agent`` and ``env``; return its log."""
+    """Restore a :func:`save_checkpoint` file into ``agent`` and ``env``; return its log.
+
+    All or nothing: on any problem the agent and the environment's random
+    state are left exactly as they were, and a ``ValueError`` names the file
+    and what is wrong: not a readable ``.npz`` (empty, truncated, corrupted),
+    another version, made for another environment, preset or dtype
+    (:func:`run_identity`) or with another config, a missing or malformed
+    part, or NaN/inf anywhere in the agent's state.
+    """
     arrays = load_arrays(path)
-    if int(arrays.get("version", -1)) != CHECKPOINT_VERSION:
-        raise ValueError(f"{path} is not a curiousq checkpoint of version {CHECKPOINT_VERSION}")
-    agent.load_state_dict({k[6:]: v for k, v in arrays.items() if k.startswith("agent.")})
-    set_rng_state(_env_rng(env), arrays["env_rng"])
-    return TrainLog.from_arrays({k[4:]: v for k, v in arrays.items() if k.startswith("log.")})
+    version = arrays.get("version")
+    if version is None or version.shape != () or version.dtype.kind not in "iu":
+        raise ValueError(f"{path} is not a curiousq checkpoint (no version number)")
+    if int(version) != CHECKPOINT_VERSION:
+        raise ValueError(
+            f"{path} is a checkpoint of version {int(version)}; this curiousq reads "
+            f"version {CHECKPOINT_VERSION} only"
+        )
+    try:
+        saved = json.loads(str(arrays["identity"]))
+    except (KeyError, ValueError) as err:
+        raise ValueError(f"{path} has no readable run identity: {err}") from err
+    mine = run_identity(agent, env)
+    if saved != mine:
+        differ = _differences(saved, mine)
+        raise ValueError(
+            f"{path} belongs to another run; differing: "
+            + "; ".join(f"{k} (saved {a!r}, here {b!r})" for k, a, b in differ[:8])
+        )
+    state = {k[6:]: v for k, v in arrays.items() if k.startswith("agent.")}
+    bad = _non_finite(state)
+    if bad:
+        raise ValueError(f"{path}: the agent's state holds NaN or inf in {', '.join(bad[:5])}")
+    rng = _env_rng(env)
+    before_agent, before_rng = agent.state_dict(), rng.bit_generator.state
+    try:
+        log = TrainLog.from_arrays({k[4:]: v for k, v in arrays.items() if k.startswith("log.")})
+        agent.load_state_dict(state)
+        set_rng_state(rng, arrays["env_rng"])
+    except (KeyError, ValueError, TypeError, IndexError) as err:
+        agent.load_state_dict(before_agent)  # what was there: it loads back
+        rng.bit_generator.state = before_rng
+        what = f"missing {err}" if isinstance(err, KeyError) else str(err)
+        raise ValueError(f"{path}: {what}") from err
+    return log
+
+
+def _differences(saved: Any, mine: Any, prefix: str = "") -> list[tuple[str, Any, Any]]:
+    """``(key, saved, here)`` of the leaves where two identity dicts differ."""
+    if isinstance(saved, dict) and isinstance(mine, dict):
+        out = []
+        for key in sorted(set(saved) | set(mine)):
+            out += _differences(saved.get(key), mine.get(key), f"{prefix}{key}.")
+        return out
+    return [] if saved == mine else [(prefix.rstrip("."), saved, mine)]
