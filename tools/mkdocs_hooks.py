@@ -90,16 +90,64 @@ def _names(name: str) -> set[str]:
     return {name} | ({f"_{name}"} if hasattr(curiousq.equations, f"_{name}") else set())
 
 
-def _mentions(name: str, folder: str) -> list[Path]:
-    """Files under ``folder`` that call the equation ``name`` or its private twin."""
+@functools.cache
+def _parsed(path: Path, mtime: float) -> tuple[str, ast.AST, tuple[set[str], dict]] | None:
+    """Text, syntax tree and equation aliases of a file that uses curiousq.equations, else
+    None (``mtime`` keys the cache: the index reads every file once per equation)."""
+    text = path.read_text(encoding="utf-8")
+    if not _uses_equations(text):
+        return None
+    tree = ast.parse(text)
+    return text, tree, _equation_aliases(tree)
+
+
+def _python_sources(folder: str) -> list[tuple[Path, str, ast.AST, tuple[set[str], dict]]]:
+    """``(path, text, tree, aliases)`` of the files under ``folder`` that use the equations."""
     found = []
     for path in _python_files(folder):
-        text = path.read_text(encoding="utf-8")
-        if _uses_equations(text):
-            tree = ast.parse(text)
-            if _calls_equation(tree, _names(name), _equation_aliases(tree)):
-                found.append(path)
+        parsed = _parsed(path, path.stat().st_mtime)
+        if parsed is not None:
+            found.append((path, *parsed))
     return found
+
+
+def _mentions(name: str, folder: str) -> list[Path]:
+    """Files under ``folder`` that call the equation ``name`` or its private twin."""
+    return [
+        path
+        for path, _, tree, aliases in _python_sources(folder)
+        if _calls_equation(tree, _names(name), aliases)
+    ]
+
+
+def _equation_calls(node: ast.AST, aliases: tuple[set[str], dict]) -> set[str]:
+    """The curiousq.equations functions ``node``'s code refers to (see :func:`_calls_equation`)."""
+    modules, functions = aliases
+    found = set()
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.Attribute) and ast.unparse(sub.value) in modules:
+            found.add(sub.attr)
+        elif isinstance(sub, ast.Name) and sub.id in functions:
+            found.add(functions[sub.id])
+    return found
+
+
+@functools.cache
+def _test_functions(path: Path, mtime: float) -> list[tuple[str, bool, set[str]]]:
+    """``(test name, parametrised over EQUATIONS, equation functions it calls)`` per test."""
+    text, tree, aliases = _parsed(path, mtime)
+    lines = text.splitlines()
+    tests = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
+            first = min([node.lineno] + [d.lineno for d in node.decorator_list])
+            decorators = "\n".join(lines[first - 1 : node.lineno])
+            over_registry = "parametrize" in decorators and "EQUATIONS" in decorators
+            calls = _equation_calls(node, aliases).union(
+                *(_equation_calls(d, aliases) for d in node.decorator_list)
+            )
+            tests.append((node.name, over_registry, calls))
+    return tests
 
 
 def _tests_using(name: str, number: str) -> list[str]:
@@ -109,23 +157,13 @@ def _tests_using(name: str, number: str) -> list[str]:
     ``EQUATIONS``) checks every equation: it is listed as ``test[number]``.
     """
     found = []
-    for path in _python_files("tests"):
-        text = path.read_text(encoding="utf-8")
-        if not _uses_equations(text):
-            continue
-        tree = ast.parse(text)
-        aliases = _equation_aliases(tree)
-        lines = text.splitlines()
-        for node in ast.walk(tree):
-            if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
-                first = min([node.lineno] + [d.lineno for d in node.decorator_list])
-                decorators = "\n".join(lines[first - 1 : node.lineno])
-                if "parametrize" in decorators and "EQUATIONS" in decorators:
-                    found.insert(0, f"{path.relative_to(ROOT).as_posix()}::{node.name}[{number}]")
-                elif _calls_equation(node, {name}, aliases) or any(
-                    _calls_equation(d, {name}, aliases) for d in node.decorator_list
-                ):
-                    found.append(f"{path.relative_to(ROOT).as_posix()}::{node.name}")
+    for path, *_ in _python_sources("tests"):
+        where = path.relative_to(ROOT).as_posix()
+        for test, over_registry, calls in _test_functions(path, path.stat().st_mtime):
+            if over_registry:
+                found.insert(0, f"{where}::{test}[{number}]")
+            elif name in calls:
+                found.append(f"{where}::{test}")
     return found
 
 
