@@ -217,7 +217,7 @@ def agents(out: Path) -> None:
     axes[1].set(xlabel="episode")
     axes[1].set_title("losses, mean over the episode's updates")
     axes[1].legend(fontsize=8)
-    eval_episodes = log.eval("episode") + 1
+    eval_episodes = log.eval("episode")  # episodes trained when the evaluation ran
     axes[2].step(eval_episodes, log.eval("reached").astype(float), where="post", label="reached")
     axes[2].step(
         eval_episodes, log.eval("optimal").astype(float) - 0.03, where="post", label="optimal"
@@ -229,8 +229,10 @@ def agents(out: Path) -> None:
     fig.suptitle("train(make_agent('improved', env, seed=0), env, 300) on an 8×8 map", y=1.03)
     fig.tight_layout()
     save(fig, out / "agents.png")
-    reached = log.eval("reached")
+    reached, optimal = log.eval("reached"), log.eval("optimal")
     print(f"  greedy path reached the goal in {reached.sum()} of {reached.size} evaluations")
+    print(f"  reached after: {eval_episodes[reached].tolist()}")
+    print(f"  optimal after: {eval_episodes[optimal].tolist()}")
 
 
 def planners(out: Path) -> None:
