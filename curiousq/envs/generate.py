@@ -15,6 +15,7 @@ import numpy as np
 
 from curiousq.envs.gridmap import GridMap
 from curiousq.envs.moves import reachable_mask
+from curiousq.validate import check_nbytes
 
 
 def _as_size(size: object) -> tuple[int, int]:
@@ -111,6 +112,8 @@ def random_map(
         rng = np.random.default_rng(int(seed))
     else:
         raise TypeError(f"seed must be a non-negative int or a numpy Generator, got {seed!r}")
+    # the grid, the candidate cells (int64), the picks and the search's distances (int64)
+    check_nbytes(25 * rows * cols, f"random_map of size {(rows, cols)}")
     empty = np.zeros((rows, cols), dtype=bool)
     # GridMap checks start and goal (on the map, distinct) with the argument's name.
     probe = GridMap(
@@ -120,13 +123,15 @@ def random_map(
     )
     s, g = probe.start, probe.goal
     n_obstacles = round(float(obstacle_ratio) * rows * cols)
-    others = [i for i in range(rows * cols) if i not in (s[0] * cols + s[1], g[0] * cols + g[1])]
-    if n_obstacles > len(others):
+    # every cell index but the start's and the goal's, in order (as an array: no Python loop)
+    others_arr = np.delete(
+        np.arange(rows * cols, dtype=np.int64), [s[0] * cols + s[1], g[0] * cols + g[1]]
+    )
+    if n_obstacles > len(others_arr):
         raise ValueError(
             f"obstacle_ratio {obstacle_ratio} asks for {n_obstacles} obstacles but only "
-            f"{len(others)} cells are neither start nor goal"
+            f"{len(others_arr)} cells are neither start nor goal"
         )
-    others_arr = np.array(others, dtype=np.int64)
     for _ in range(max_tries):
         grid = empty.copy()
         picks = rng.choice(others_arr, size=n_obstacles, replace=False)

@@ -47,6 +47,7 @@ import numpy as np
 from curiousq.envs.gridmap import Cell, GridMap
 from curiousq.envs.moves import MOVE_NAMES, MOVES_4, bfs_steps, can_move, move_cost, moves
 from curiousq.envs.spaces import Box, Discrete
+from curiousq.validate import check_nbytes
 
 OBSERVATIONS = ("paper", "index", "coords")
 ANGLES = ("goal", "heading")
@@ -279,6 +280,8 @@ class GridWorld:
             raise ValueError('sensing needs observation "paper" or "coords", not "index"')
         if not _is_int(window_radius) or window_radius < 1:
             raise ValueError(f"window_radius must be an integer >= 1, got {window_radius!r}")
+        if sensing == "window":  # every observation holds (2R + 1)^2 floats, the window as many
+            check_nbytes(16 * (2 * int(window_radius) + 1) ** 2, f"window_radius={window_radius}")
         if not isinstance(rewards, Rewards):
             raise TypeError(f"rewards must be a Rewards instance, got {type(rewards).__name__}")
         rows, cols = grid_map.shape

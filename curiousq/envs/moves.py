@@ -99,10 +99,36 @@ def bfs_steps(obstacles: np.ndarray, source: tuple[int, int], connectivity: int 
 
     With 4-connectivity this is also the shortest path length; with 8 it counts
     moves, not length (use Dijkstra for length).
+
+    Breadth-first search one layer at a time, each layer as array operations
+    on flat cell indices (no Python loop over cells, so a map of 10^8 cells
+    takes seconds): the cells at distance ``k + 1`` are the legal moves
+    (:func:`can_move`) out of the cells at distance ``k`` not reached before.
     """
-    steps = np.full(obstacles.shape, -1, dtype=np.int64)
-    if obstacles[source]:
-        return steps
+    rows, cols = obstacles.shape
+    width = cols + 2  # a frame of obstacles around the map: no bounds checks needed
+    free = np.zeros((rows + 2, width), dtype=bool)
+    free[1:-1, 1:-1] = ~obstacles
+    free = free.ravel()
+    steps = np.full(free.shape, -1, dtype=np.int64)
+    start = (source[0] + 1) * width + source[1] + 1
+    if free[start]:
+        steps[start] = 0
+        frontier = np.array([start], dtype=np.int64)
+        k = 0
+        while frontier.size:
+            k += 1
+            found = []
+            for dr, dc in moves(connectivity):
+                nxt = frontier + (dr * width + dc)
+                ok = free[nxt] & (steps[nxt] < 0)
+                if dr and dc:  # the corner rule: both cells passed between are free
+                    ok &= free[frontier + dr * width] & free[frontier + dc]
+                nxt = nxt[ok]  # distinct cells (one offset from distinct cells)
+                steps[nxt] = k  # marked now, so the next moves do not find them again
+                found.append(nxt)
+            frontier = np.concatenate(found)
+    return steps.reshape(rows + 2, width)[1:-1, 1:-1].copy()
     steps[source] = 0
     queue = deque([tuple(source)])
     while queue:

@@ -26,6 +26,7 @@ import numpy as np
 from curiousq.nn.init import init_linear
 from curiousq.nn.module import FLOAT_DTYPES, Module, check_batch, check_grad_out
 from curiousq.rng import make_rng
+from curiousq.validate import check_nbytes
 
 _NO_FORWARD = "call forward before backward"
 
@@ -81,6 +82,8 @@ class Linear(Module):
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
                 raise ValueError(f"{name} must be a positive int, got {value!r}")
         self.n_in, self.n_out, self.init = int(n_in), int(n_out), init
+        # W and b drawn in float64, then the parameters and their gradients
+        check_nbytes(3 * 8 * (self.n_in + 1) * self.n_out, f"Linear({self.n_in}, {self.n_out})")
         W, b = init_linear(self.n_in, self.n_out, init, make_rng(seed, rng))
         self._own_parameters({"W": W, "b": b}, dtype)
         self._x: np.ndarray | None = None

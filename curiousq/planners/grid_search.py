@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from curiousq.envs import GridMap, move_cost, moves, path_length
+from curiousq.validate import is_int
 
 _HEURISTICS = ("auto", "zero", "manhattan", "octile", "euclidean")
 
@@ -129,9 +130,12 @@ def _check_endpoints(
     for name, cell, default in (("start", start, grid_map.start), ("goal", goal, grid_map.goal)):
         cell = default if cell is None else cell
         try:
-            r, c = (int(v) for v in cell)  # type: ignore[union-attr]
+            r, c = cell  # type: ignore[misc]
         except (TypeError, ValueError):
             raise TypeError(f"{name} must be a (row, col) pair of ints, got {cell!r}") from None
+        if not (is_int(r) and is_int(c)):  # 1.5 or True would silently become a cell
+            raise TypeError(f"{name} must be a (row, col) pair of ints, got {cell!r}")
+        r, c = int(r), int(c)
         if not (0 <= r < grid_map.shape[0] and 0 <= c < grid_map.shape[1]):
             raise ValueError(f"{name} {(r, c)} is outside the map of shape {grid_map.shape}")
         if grid_map.obstacles[r, c]:

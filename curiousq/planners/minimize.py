@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from curiousq.rng import make_rng as _make_rng
+from curiousq.validate import check_nbytes
 
 CostFunction = Callable[[np.ndarray], np.ndarray]
 
@@ -128,7 +129,14 @@ def evaluate(f: CostFunction, x: np.ndarray) -> np.ndarray:
     ``+inf`` is allowed (an infeasible point), NaN is not: it would make every
     comparison false and silently freeze the search.
     """
-    cost = np.asarray(f(x), dtype=np.float64)
+    value = f(x)
+    try:
+        cost = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"f must return real numbers, an array of shape ({len(x)},); got "
+            f"{type(value).__name__} {str(value)[:60]}"
+        ) from None
     if cost.shape != (len(x),):
         raise ValueError(
             f"f must return an array of shape ({len(x)},) for a population of shape "
@@ -169,11 +177,15 @@ def problem(
     """All the common argument checks in one call."""
     f = check_cost_function(f)
     lo, hi = check_bounds(lower, upper, dim)
+    pop = check_count(pop_size, "pop_size")
+    # The minimisers keep a few (pop_size, dim) float64 arrays (positions, velocities,
+    # best positions, candidates, ...): refuse a population that cannot fit, before drawing it.
+    check_nbytes(8 * 8 * pop * len(lo), f"a population of pop_size={pop} in {len(lo)} dimensions")
     return (
         f,
         lo,
         hi,
-        check_count(pop_size, "pop_size"),
+        pop,
         check_count(iterations, "iterations"),
         (make_rng(seed)),
     )

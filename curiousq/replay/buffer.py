@@ -41,6 +41,7 @@ import numpy as np
 
 from curiousq.replay.sumtree import as_indices
 from curiousq.rng import make_rng
+from curiousq.validate import check_nbytes
 
 _DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _FIELDS = ("obs", "action", "reward", "next_obs", "terminated")
@@ -145,6 +146,11 @@ class ReplayBuffer:
         if self.dtype not in _DTYPES:
             raise TypeError(f"dtype must be float32 or float64, got {self.dtype}")
         self.rng = make_rng(seed, rng)
+        per_obs = math.prod(self.obs_shape) * self.dtype.itemsize
+        check_nbytes(
+            self.capacity * (2 * per_obs + 8 + self.dtype.itemsize + 1),
+            f"ReplayBuffer(capacity={self.capacity}, obs_shape={self.obs_shape})",
+        )
 
         self._obs = np.zeros((self.capacity, *self.obs_shape), dtype=self.dtype)
         self._action = np.zeros(self.capacity, dtype=np.int64)

@@ -68,6 +68,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from curiousq.validate import check_nbytes
+
 DEFAULT_FANOUT = 32
 """Children of every inner node below the root (see ``benchmarks/bench_replay.py``)."""
 
@@ -203,6 +205,13 @@ class SumTree:
         if not isinstance(track_min, _BOOL):
             raise TypeError(f"track_min must be a bool, got {track_min!r}")
         self.track_min = bool(track_min)
+        # Leaves padded to whole rows (at most fanout - 1 more), the inner levels (a
+        # fraction 1 / (fanout - 1) more), float64, twice with the min-tree.
+        leaves = self.capacity + self.fanout
+        check_nbytes(
+            8 * (1 + self.track_min) * (leaves + leaves // (self.fanout - 1) + self.root_width),
+            f"SumTree(capacity={self.capacity})",
+        )
 
         # Group nodes into rows of `fanout` until few enough remain for the root:
         # counts = [leaves, their parents, ..., the root's children].
