@@ -25,7 +25,7 @@ NUMBERS = [str(n) for n in range(1, 27)]
 ALL = [*NUMBERS, "ICM"]
 
 # equations whose notebook cell (builds it by hand, asserts against the function) is missing
-NOTEBOOK_GAPS: set[str] = {"5", "6", "7", "9", "14", "19", "20", "21", "22"}
+NOTEBOOK_GAPS: set[str] = set()
 
 
 @pytest.fixture(scope="module")
