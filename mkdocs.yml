@@ -6,6 +6,7 @@ strict: true
 
 theme:
   name: material
+  font: false  # system fonts: the site loads nothing from another host
   features:
     - navigation.sections
     - navigation.indexes
@@ -26,15 +27,24 @@ markdown_extensions:
   - pymdownx.superfences
   - pymdownx.details
 
+# MathJax is served by the site itself (javascripts/vendor/README.md): no CDN.
+# Notebook pages with widgets also load javascripts/vendor/html-manager/embed.js
+# (added by tools/site_hooks.py).
 extra_javascript:
   - javascripts/mathjax.js
-  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/vendor/mathjax/tex-mml-chtml.js
+
+extra_css:
+  - stylesheets/extra.css
 
 hooks:
   - tools/mkdocs_hooks.py
+  - tools/site_hooks.py
 
 plugins:
   - search
+  - glightbox:  # click a figure to see it at full size
+      skip_classes: [no-lightbox]
   - mkdocs-jupyter:
       # tools/mkdocs_hooks.py executes every notebook first (a time limit per
       # cell, a retry when the kernel hangs, a cache keyed on the notebook and
@@ -47,8 +57,13 @@ plugins:
       handlers:
         python:
           options:
+            # the docstrings' Sphinx roles and math, as Markdown (the files are untouched)
+            extensions:
+              - tools/docstring_markup.py:SphinxMarkup
             docstring_style: numpy
             show_source: true
+            # module attributes (EQUATIONS, PRESETS...): their docstring, not their value
+            show_attribute_values: false
             show_root_heading: true
             members_order: source
             merge_init_into_class: true
