@@ -30,6 +30,15 @@ def _cmd_maps(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_notebooks(args: argparse.Namespace) -> int:
+    from curiousq.notebook_files import copy_notebooks, notebooks_folder
+
+    written = copy_notebooks(args.dir, force=args.force)
+    print(f"{len(written)} notebook(s) from {notebooks_folder()} written to {args.dir}")
+    print(f"open one with: jupyter lab {Path(args.dir) / '01_q_learning.ipynb'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="curiousq",
@@ -40,6 +49,10 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("--out", required=True, help="folder for the PNG files")
     maps.add_argument("names", nargs="*", help="map names (default: all shipped maps)")
     maps.set_defaults(func=_cmd_maps)
+    nbs = sub.add_parser("notebooks", help="copy the course notebooks into a folder")
+    nbs.add_argument("dir", help="folder to copy them into (made if needed)")
+    nbs.add_argument("--force", action="store_true", help="overwrite notebooks that differ")
+    nbs.set_defaults(func=_cmd_notebooks)
     return parser
 
 

@@ -1,0 +1,113 @@
+"""curiousq.notebook_files and ``curiousq notebooks DIR``: the notebooks out of the package."""
+
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from curiousq import notebook_files
+from curiousq.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+COURSE = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
+
+
+def test_the_notebooks_are_the_repository_ones_course_first():
+    names = [p.as_posix() for p in notebook_files.list_notebooks()]
+    assert names[: len(COURSE)] == COURSE and "01_q_learning.ipynb" in names
+    assert all(n.startswith("solutions/") for n in names[len(COURSE) :])
+    for name in names:
+        assert (notebook_files.notebooks_folder() / name).read_bytes() == (
+            ROOT / "notebooks" / name
+        ).read_bytes()
+
+
+def test_copy_writes_every_notebook_once_and_refuses_to_overwrite_a_changed_one(tmp_path):
+    out = tmp_path / "nb"
+    written = notebook_files.copy_notebooks(out)
+    names = notebook_files.list_notebooks()
+    assert sorted(p.relative_to(out) for p in written) == sorted(names)
+    assert (out / "01_q_learning.ipynb").read_bytes() == (
+        ROOT / "notebooks" / "01_q_learning.ipynb"
+    ).read_bytes()
+    assert notebook_files.copy_notebooks(out) == []  # all there already, unchanged
+    edited = out / "02_double_q.ipynb"
+    edited.write_text("my own work", encoding="utf-8")
+    (out / "03_neural_networks.ipynb").unlink()
+    with pytest.raises(ValueError, match=r"1 notebook\(s\) .* differ .*02_double_q.ipynb.*--force"):
+        notebook_files.copy_notebooks(out)
+    assert edited.read_text(encoding="utf-8") == "my own work"  # nothing written
+    assert not (out / "03_neural_networks.ipynb").exists()
+    again = notebook_files.copy_notebooks(out, force=True)
+    assert sorted(p.name for p in again) == ["02_double_q.ipynb", "03_neural_networks.ipynb"]
+    assert edited.read_bytes() == (ROOT / "notebooks" / "02_double_q.ipynb").read_bytes()
+
+
+def test_copy_refuses_a_destination_that_is_a_file_or_not_a_path(tmp_path):
+    file = tmp_path / "a.txt"
+    file.write_text("x", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"destination: .* is not a folder"):
+        notebook_files.copy_notebooks(file)
+    with pytest.raises(TypeError, match="destination: expected a path, got int"):
+        notebook_files.copy_notebooks(3)
+
+
+def test_no_notebooks_anywhere_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(notebook_files, "SHIPPED", tmp_path / "a")
+    monkeypatch.setattr(notebook_files, "CHECKOUT", tmp_path / "b")
+    with pytest.raises(FileNotFoundError, match="no notebooks in"):
+        notebook_files.notebooks_folder()
+
+
+def test_the_command_copies_them_and_reports_a_refusal_as_a_usage_error(tmp_path, capsys):
+    out = tmp_path / "nb"
+    assert main(["notebooks", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert f"{len(notebook_files.list_notebooks())} notebook(s)" in said and "jupyter lab" in said
+    (out / "00_gridworld.ipynb").write_text("changed", encoding="utf-8")
+    with pytest.raises(SystemExit) as stop:
+        main(["notebooks", str(out)])
+    assert stop.value.code == 2 and "--force" in capsys.readouterr().err
+    assert main(["notebooks", str(out), "--force"]) == 0
+
+
+def test_a_built_wheel_ships_the_notebooks_inside_the_package(tmp_path):
+    src = tmp_path / "src"  # a copy of the sources: the build writes build/ beside them
+    src.mkdir()
+    for name in ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md"):
+        shutil.copy(ROOT / name, src / name)
+    ignore = shutil.ignore_patterns("__pycache__", ".ipynb_checkpoints", "*.egg-info")
+    shutil.copytree(ROOT / "curiousq", src / "curiousq", ignore=ignore)
+    shutil.copytree(ROOT / "notebooks", src / "notebooks", ignore=ignore)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(tmp_path / "dist"),
+            str(src),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    (wheel,) = (tmp_path / "dist").glob("curiousq-*.whl")
+    with zipfile.ZipFile(wheel) as zf:
+        shipped = sorted(
+            n.removeprefix("curiousq/notebooks/")
+            for n in zf.namelist()
+            if n.startswith("curiousq/notebooks/")
+        )
+        assert shipped == sorted(p.as_posix() for p in notebook_files.list_notebooks())
+        assert (
+            zf.read("curiousq/notebooks/01_q_learning.ipynb")
+            == (ROOT / "notebooks" / "01_q_learning.ipynb").read_bytes()
+        )
