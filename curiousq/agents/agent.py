@@ -234,6 +234,8 @@ class Agent:
         the observation is checked first, on every step: one observation of
         shape ``(obs_dim,)`` or ``(1, obs_dim)``, finite.
         """
+        if not isinstance(explore, bool | np.bool_):
+            raise TypeError(f"explore must be a bool, got {type(explore).__name__}")
         x = self._as_batch(obs)
         if x.shape[0] != 1:
             raise ValueError(

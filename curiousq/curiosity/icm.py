@@ -51,6 +51,7 @@ from curiousq.nn import Adam, Module, load_state_dict, mlp
 from curiousq.nn.losses import _cross_entropy_loss, _squared_error_grad
 from curiousq.nn.module import check_dtype
 from curiousq.rng import make_rng
+from curiousq.validate import check_nbytes
 
 
 class ICMNetworks(Module):
@@ -170,6 +171,7 @@ class ICM:
         self.encoder_sizes = None if encoder is None else tuple(widths)
         self.feature_dim = self.obs_dim if encoder is None else widths[-1]
         f, n = self.feature_dim, self.n_actions
+        check_nbytes(n * n * self.dtype.itemsize, f"the one-hot table of n_actions={n}")
         forward_model = mlp([f + n, self.hidden, f], rng=generator, dtype=self.dtype)  # eq. 19
         inverse_model = mlp([2 * f, self.hidden, n], rng=generator, dtype=self.dtype)  # eq. 21
         self.networks = ICMNetworks(encoder_net, forward_model, inverse_model)

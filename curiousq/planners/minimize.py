@@ -101,6 +101,7 @@ def check_bounds(lower: object, upper: object, dim: int | None) -> tuple[np.ndar
             raise ValueError("dim is required when lower and upper are both scalars")
         dim = lo.size if lo.ndim == 1 else hi.size
     dim = check_count(dim, "dim")
+    check_nbytes(16 * dim, f"bounds of dim={dim}")
     try:
         lo, hi = np.broadcast_to(lo, (dim,)).copy(), np.broadcast_to(hi, (dim,)).copy()
     except ValueError:

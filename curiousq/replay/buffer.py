@@ -67,12 +67,23 @@ class Batch(NamedTuple):
     terminated: np.ndarray
 
 
-def check_batch_size(batch_size: object) -> int:
-    """``batch_size`` as an int ``>= 1``, or a clear error."""
+LARGE_BATCH = 2**16
+"""Batches up to this size are not checked against the memory (they fit, and the check
+would cost time on every learning step)."""
+
+
+def check_batch_size(batch_size: object, row_bytes: int = 64) -> int:
+    """``batch_size`` as an int ``>= 1``, or a clear error.
+
+    A batch larger than :data:`LARGE_BATCH` is also checked against the
+    memory (:func:`curiousq.validate.check_nbytes`), at ``row_bytes`` per row.
+    """
     if isinstance(batch_size, bool) or not isinstance(batch_size, int | np.integer):
         raise TypeError(f"batch_size must be an integer, got {batch_size!r}")
     if batch_size < 1:
         raise ValueError(f"batch_size must be >= 1, got {batch_size}")
+    if batch_size > LARGE_BATCH:
+        check_nbytes(int(batch_size) * row_bytes, f"a batch of batch_size={batch_size}")
     return int(batch_size)
 
 
@@ -112,6 +123,11 @@ class ReplayBuffer:
     rng : numpy.random.Generator, optional
         Use this generator instead (not with ``seed``).
 
+    Attributes
+    ----------
+    transition_bytes : int
+        Bytes of one stored transition (the memory estimate of sizes).
+
     Examples
     --------
     >>> buf = ReplayBuffer(3, obs_shape=2, seed=0)
@@ -147,8 +163,9 @@ class ReplayBuffer:
             raise TypeError(f"dtype must be float32 or float64, got {self.dtype}")
         self.rng = make_rng(seed, rng)
         per_obs = math.prod(self.obs_shape) * self.dtype.itemsize
+        self.transition_bytes = 2 * per_obs + 8 + self.dtype.itemsize + 1  # one transition
         check_nbytes(
-            self.capacity * (2 * per_obs + 8 + self.dtype.itemsize + 1),
+            self.capacity * self.transition_bytes,
             f"ReplayBuffer(capacity={self.capacity}, obs_shape={self.obs_shape})",
         )
 
@@ -315,7 +332,7 @@ class ReplayBuffer:
             The buffer is empty, or ``replace=False`` and ``batch_size`` exceeds
             ``len(self)``.
         """
-        batch_size = check_batch_size(batch_size)
+        batch_size = check_batch_size(batch_size, self.transition_bytes)
         if self._size == 0:
             raise ValueError("cannot sample from an empty ReplayBuffer")
         if not replace and batch_size > self._size:

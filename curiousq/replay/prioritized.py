@@ -359,7 +359,8 @@ class PrioritizedReplay:
         ValueError
             The buffer is empty.
         """
-        batch_size = check_batch_size(batch_size)
+        # a gathered transition, its slot, probability, weight and query
+        batch_size = check_batch_size(batch_size, self.buffer.transition_bytes + 32)
         n = len(self)
         if n == 0:
             raise ValueError("cannot sample from an empty PrioritizedReplay")

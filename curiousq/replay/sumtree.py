@@ -453,6 +453,8 @@ class SumTree:
         [1, 3, 3, 3]
         """
         batch_size = _check_int(batch_size, "batch_size", 1)
+        if batch_size > 2**16:  # the queries, the strata and the leaves found
+            check_nbytes(24 * batch_size, f"a sample of batch_size={batch_size}")
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         if not isinstance(stratified, _BOOL):
