@@ -55,7 +55,7 @@ def voila(tmp_path):
         deadline = time.monotonic() + START_TIMEOUT
         while True:
             try:  # any answer, even an error status, means the server is up
-                urllib.request.urlopen(url + "favicon.ico", timeout=2)  # noqa: S310 (localhost)
+                urllib.request.urlopen(url + "favicon.ico", timeout=2)
                 break
             except urllib.error.HTTPError:
                 break
