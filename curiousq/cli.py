@@ -2,6 +2,10 @@
 
 Sub-commands
 ------------
+``curiousq reproduce [--budget quick|full] [--only ...] [--jobs N] ...``
+    Regenerate the experiments of the paper's Section 4 (tables, figures,
+    ``report.md``) under ``--out`` (default ``out/reproduce``); see
+    :mod:`curiousq.experiments.reproduce`.
 ``curiousq maps --out DIR``
     Draw every shipped map to ``DIR/<name>.png`` with its shortest
     4-connected path, and print one summary line per map.
@@ -10,6 +14,7 @@ Sub-commands
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -30,6 +35,12 @@ def _cmd_maps(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from curiousq.experiments import reproduce
+
+    return reproduce.main(args, command="curiousq " + " ".join(args.argv))
+
+
 def _cmd_notebooks(args: argparse.Namespace) -> int:
     from curiousq.notebook_files import copy_notebooks, notebooks_folder
 
@@ -45,6 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Zhao et al. (Symmetry 2025) rebuilt in pure NumPy: maps, planners, agents.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("reproduce", help="regenerate the paper's tables and figures")
+    from curiousq.experiments.reproduce import add_arguments
+
+    add_arguments(rep)
+    rep.set_defaults(func=_cmd_reproduce)
     maps = sub.add_parser("maps", help="draw every shipped map to PNG and print a summary")
     maps.add_argument("--out", required=True, help="folder for the PNG files")
     maps.add_argument("names", nargs="*", help="map names (default: all shipped maps)")
@@ -58,8 +74,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``curiousq`` console script."""
+    # One BLAS thread: faster on the library's small matrices, and no fight over the cores
+    # with the worker processes. It only takes effect if NumPy is not imported yet.
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
+    args.argv = argv
     try:
         return args.func(args)
     except (ValueError, TypeError) as err:

@@ -23,7 +23,7 @@ from curiousq.experiments.learning import ABLATION, acceptance_summary
 from curiousq.files import atomic_write
 
 
-def _save(fig: Any, path: str | os.PathLike | None) -> None:
+def save_figure(fig: Any, path: str | os.PathLike | None) -> None:
     """Save ``fig`` as a PNG at ``path`` atomically (a temporary file, then a rename)."""
     if path is not None:
         path = Path(path)
@@ -61,7 +61,7 @@ def greedy_paths_figure(results: Sequence[dict[str, Any]], path: str | os.PathLi
     for ax in axes.ravel()[len(names) :]:
         ax.axis("off")
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -110,7 +110,7 @@ def learning_curves_figure(
         fontsize=10,
     )
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -158,7 +158,7 @@ def ablation_figure(
     )
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -213,5 +213,5 @@ def evaluation_raster_figure(
         fontsize=8,
     )
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
