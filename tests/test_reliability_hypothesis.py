@@ -92,7 +92,7 @@ def _check_step(out):
 
 def _check_env(env):
     obs, _ = env.reset(seed=0)
-    assert obs.shape == env.observation_space.shape
+    return np.shape(obs) == env.observation_space.shape
 
 
 def _check_batch(batch):
@@ -310,6 +310,7 @@ def test_junk_is_accepted_validly_or_refused_with_value_or_type_error(name):
                 result = call(*args)
             except allowed:
                 return
-        assert check(result) is not False, f"{name}{args!r} returned an invalid {result!r}"
+        ok = check(result)  # None (nothing to check) or a truth value
+        assert ok is None or bool(ok), f"{name}{args!r} returned an invalid {result!r}"
 
     run()

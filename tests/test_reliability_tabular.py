@@ -49,12 +49,19 @@ def test_learn_refuses_bad_transitions_and_changes_nothing(agent, args, error, m
 
 
 @pytest.mark.filterwarnings("ignore:overflow")
-@pytest.mark.parametrize("cls", [QLearning, DoubleQLearning])
-def test_learn_refuses_an_overflowing_update(cls):
-    agent = cls(2, 2, alpha=1.0, gamma=1.0, initial_q=1e308, seed=0)
+@pytest.mark.parametrize(("cls", "big"), [(QLearning, 1e308), (DoubleQLearning, 8e307)])
+def test_learn_refuses_an_overflowing_update(cls, big):
+    agent = cls(2, 2, alpha=1.0, gamma=1.0, initial_q=big, seed=0)
     with pytest.raises(ValueError, match="too large"):
-        agent.learn(0, 0, 1e308, 1, False)
-    assert all(np.all(table == 1e308) for table in agent._tables().values())
+        agent.learn(0, 0, big, 1, False)
+    assert all(np.all(table == big) for table in agent._tables().values())
+    assert np.all(np.isfinite(agent.q))  # DoubleQLearning: the mean of the tables too
+
+
+def test_initial_values_must_leave_room_for_the_sum_of_two_tables():
+    QLearning(2, 2, initial_q=1e308)
+    with pytest.raises(ValueError, match="initial_q must be in"):
+        DoubleQLearning(2, 2, initial_q=1e308)
 
 
 def test_a_valid_learn_still_gives_eq_1():

@@ -104,7 +104,9 @@ class TabularAgent:
         if bonus is not None and not isinstance(bonus, CountBonus):
             raise TypeError(f"bonus must be a CountBonus or None, got {type(bonus).__name__}")
         self.bonus = bonus
-        self.initial_q = finite_number(initial_q, "initial_q")
+        self.initial_q = finite_number(
+            initial_q, "initial_q", low=-self.VALUE_LIMIT, high=self.VALUE_LIMIT
+        )
         if seed is not None and not is_int(seed):
             raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
         self.seed = seed
@@ -163,10 +165,12 @@ class TabularAgent:
             raise TypeError(f"terminated must be a bool, got {type(terminated).__name__}")
         return s, int(action), r, s2, bool(terminated)  # type: ignore[call-overload]
 
-    @staticmethod
-    def _checked_value(value: float, state: int, action: int) -> float:
+    VALUE_LIMIT = float(np.finfo(np.float64).max)
+    """Largest |table entry| allowed (DoubleQLearning: half, so that Q_A + Q_B stays finite)."""
+
+    def _checked_value(self, value: float, state: int, action: int) -> float:
         """An updated table entry, refused if it overflowed (huge rewards or initial values)."""
-        if not np.isfinite(value):
+        if not abs(value) <= self.VALUE_LIMIT:  # also False for NaN
             raise ValueError(
                 f"the update of Q({state}, {action}) gives {value}: the rewards or the table "
                 "values are too large to be added up in float64"

@@ -44,6 +44,8 @@ class DoubleQLearning(TabularAgent):
     3
     """
 
+    VALUE_LIMIT = float(np.finfo(np.float64).max) / 2  # Q_A + Q_B must stay finite
+
     def __init__(self, n_states: int, n_actions: int, **kwargs) -> None:
         super().__init__(n_states, n_actions, **kwargs)
         self.q_a = np.full((self.n_states, self.n_actions), self.initial_q)
