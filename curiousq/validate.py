@@ -99,19 +99,19 @@ def integer(
 
 def positive_int(value: object, name: str) -> int:
     """``value`` as an ``int >= 1`` (``TypeError`` for a non-integer, ``ValueError`` below 1)."""
-    if not is_int(value):
-        raise TypeError(f"{name} must be an int, got {_describe(value)}")
-    if value < 1:  # type: ignore[operator]
-        raise ValueError(f"{name} must be a positive int (>= 1), got {value!r}")
-    return int(value)  # type: ignore[call-overload]
+    return _int_at_least(value, name, 1, "positive")
 
 
 def non_negative_int(value: object, name: str) -> int:
     """``value`` as an ``int >= 0`` (``TypeError`` for a non-integer, ``ValueError`` below 0)."""
+    return _int_at_least(value, name, 0, "non-negative")
+
+
+def _int_at_least(value: object, name: str, minimum: int, what: str) -> int:
     if not is_int(value):
         raise TypeError(f"{name} must be an int, got {_describe(value)}")
-    if value < 0:  # type: ignore[operator]
-        raise ValueError(f"{name} must be a non-negative int (>= 0), got {value!r}")
+    if value < minimum:  # type: ignore[operator]
+        raise ValueError(f"{name} must be a {what} int (>= {minimum}), got {value!r}")
     return int(value)  # type: ignore[call-overload]
 
 
@@ -212,10 +212,13 @@ def index_array(value: object, name: str, high: int) -> np.ndarray:
         idx = idx.reshape(1)
     if idx.ndim != 1:
         raise ValueError(f"{name} must be 1-D, got shape {idx.shape}")
+    # Signed or unsigned integers (bools refused); an empty list is float64, let it pass.
     if idx.dtype.kind not in "iu" and (idx.size or idx.dtype.kind != "f"):
-        raise TypeError(f"{name} must hold ints, got dtype {idx.dtype}")
+        raise TypeError(f"{name} must hold integers, got dtype {idx.dtype}")
     idx = idx.astype(np.int64, copy=False)
-    if idx.size and (idx.min() < 0 or idx.max() >= high):
+    # One reduction checks both ends: read as unsigned, a negative int64 is
+    # 2**64 + value, far above any ``high``.
+    if idx.size and not idx.view(np.uint64).max() < high:
         raise ValueError(
             f"{name} must lie in [0, {high}), got values from {idx.min()} to {idx.max()}"
         )

@@ -17,6 +17,7 @@ from curiousq.agents import (
 )
 from curiousq.envs import GridMap, Rewards
 from curiousq.nn import Adam, mlp
+from curiousq.nn.io import load_arrays
 
 SMALL = GridMap.from_text("S...\n.##.\n....\n#..G\n")
 OTHER = GridMap.from_text("S...\n.#..\n..#.\n#..G\n")  # same size, other obstacles
@@ -82,7 +83,7 @@ def test_act_checks_the_observation_on_every_step(epsilon):
         (np.zeros((1, 1, agent.obs_dim)), ValueError),
         (np.full(agent.obs_dim, np.inf), ValueError),
         ("abc", TypeError),
-        (None, ValueError),
+        (None, TypeError),
     ):
         with pytest.raises(error, match="observation"):
             agent.act(bad)
@@ -104,16 +105,10 @@ def checkpoint(tmp_path):
 
 
 def _rewrite(path, **changes):
-    with np.load(path, allow_pickle=False) as data:
-        arrays = {k: data[k] for k in data.files}
-    for key, value in changes.items():
-        if value is None:
-            del arrays[key]
-        elif callable(value):
-            arrays[key] = value(arrays[key])
-        else:
-            arrays[key] = value
-    np.savez(path, **arrays)
+    """Save ``path`` again with some arrays replaced, changed by a function, or removed (None)."""
+    arrays = load_arrays(path)
+    arrays.update({k: v(arrays[k]) if callable(v) else v for k, v in changes.items()})
+    np.savez(path, **{k: v for k, v in arrays.items() if v is not None})
 
 
 def test_checkpoint_round_trip_restores_everything(checkpoint):
@@ -150,16 +145,19 @@ def test_checkpoint_records_its_run(checkpoint):
 )
 def test_checkpoint_refuses_to_resume_into_another_run(checkpoint, make, match):
     path, _, _ = checkpoint
-    other, other_env = make()
-    before = other.state_dict()
-    rng = other_env.np_random.bit_generator.state
+    _refused_and_unchanged(path, *make(), match)
+
+
+def _refused_and_unchanged(path, agent, env, match):
+    """Loading ``path`` fails with a ValueError naming it; agent and env keep their state."""
+    before, rng = agent.state_dict(), env.np_random.bit_generator.state
     with pytest.raises(ValueError, match=match) as info:
-        load_checkpoint(path, other, other_env)
+        load_checkpoint(path, agent, env)
     assert "run.npz" in str(info.value)
-    after = other.state_dict()
+    after = agent.state_dict()
     for k in before:
-        np.testing.assert_array_equal(before[k], after[k])
-    assert other_env.np_random.bit_generator.state == rng
+        np.testing.assert_array_equal(before[k], after[k], err_msg=k)
+    assert env.np_random.bit_generator.state == rng
 
 
 def _renamed(agent_env, name):
@@ -209,16 +207,7 @@ def test_checkpoint_with_nan_or_inf_is_refused(checkpoint, changes):
 def test_checkpoint_with_a_bad_part_changes_nothing(checkpoint, changes, match):
     path, _, _ = checkpoint
     _rewrite(path, **changes)
-    other, other_env = _agent()
-    before = other.state_dict()
-    rng = other_env.np_random.bit_generator.state
-    with pytest.raises(ValueError, match=match) as info:
-        load_checkpoint(path, other, other_env)
-    assert "run.npz" in str(info.value)
-    after = other.state_dict()
-    for k in before:
-        np.testing.assert_array_equal(before[k], after[k], err_msg=k)
-    assert other_env.np_random.bit_generator.state == rng
+    _refused_and_unchanged(path, *_agent(), match)
 
 
 @pytest.mark.parametrize("cut", [0, 50, 0.5, -30])

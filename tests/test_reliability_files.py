@@ -27,6 +27,14 @@ def _spawn(script: str) -> subprocess.Popen:
     )
 
 
+def _reap(child: subprocess.Popen) -> None:
+    if child.poll() is None:
+        child.kill()
+        child.wait()
+    child.stdout.close()
+    child.stderr.close()
+
+
 def _wait_for(predicate, timeout=60.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -60,11 +68,7 @@ def test_kill_9_in_the_middle_of_a_write_leaves_a_temp_that_the_next_write_remov
         os.kill(child.pid, signal.SIGKILL)
         child.wait(timeout=30)
     finally:
-        if child.poll() is None:
-            child.kill()
-            child.wait()
-        child.stdout.close()
-        child.stderr.close()
+        _reap(child)
     assert target.read_bytes() == b"old"  # the old file is intact
     assert temporary_files(target) == orphans  # the orphan survived the kill
     with atomic_write(target) as f:
@@ -97,11 +101,7 @@ def test_kill_9_during_repeated_checkpoint_saves(tmp_path):
         os.kill(child.pid, signal.SIGKILL)
         child.wait(timeout=30)
     finally:
-        if child.poll() is None:
-            child.kill()
-            child.wait()
-        child.stdout.close()
-        child.stderr.close()
+        _reap(child)
     # The last complete checkpoint still loads; an orphan may or may not be left.
     with np.load(target, allow_pickle=False) as data:
         assert "version" in data.files

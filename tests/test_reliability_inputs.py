@@ -119,7 +119,7 @@ def test_nan_is_refused_by_forward_losses_and_the_icm():
     s = np.zeros((2, 3))
     with pytest.raises(ValueError, match="next_obs must be finite"):
         icm.intrinsic_reward(s, np.array([0, 1]), np.full((2, 3), np.nan))
-    with pytest.raises(TypeError, match="obs must be an array of numbers"):
+    with pytest.raises(TypeError, match="obs must hold real numbers"):
         icm.intrinsic_reward("abc", np.array([0]), s[:1])
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from curiousq.agents import make_agent, make_env
+from curiousq.nn.io import load_arrays
 from curiousq.tabular import DoubleQLearning, QLearning
 
 
@@ -123,14 +124,9 @@ def _saved(tmp_path, cls=QLearning):
 
 
 def _rewrite(path, **changes):
-    with np.load(path, allow_pickle=False) as data:
-        arrays = {k: data[k] for k in data.files}
-    for key, value in changes.items():
-        if value is None:
-            del arrays[key]
-        else:
-            arrays[key] = value
-    np.savez(path, **arrays)
+    """Save ``path`` again with some arrays replaced (None: removed)."""
+    arrays = {**load_arrays(path), **changes}
+    np.savez(path, **{k: v for k, v in arrays.items() if v is not None})
 
 
 @pytest.mark.parametrize("cls", [QLearning, DoubleQLearning])

@@ -104,9 +104,9 @@ def test_index_array():
         v.index_array([-1, 0], "a", 3)
     with pytest.raises(ValueError, match=r"a must lie in \[0, 3\)"):
         v.index_array([3], "a", 3)
-    with pytest.raises(TypeError, match="a must hold ints"):
+    with pytest.raises(TypeError, match="a must hold integers"):
         v.index_array([1.5], "a", 3)
-    with pytest.raises(TypeError, match="a must hold ints"):
+    with pytest.raises(TypeError, match="a must hold integers"):
         v.index_array([True], "a", 3)
     with pytest.raises(ValueError, match="a must be 1-D"):
         v.index_array([[1]], "a", 3)

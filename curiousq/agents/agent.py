@@ -51,7 +51,7 @@ from curiousq.nn import (
 from curiousq.nn.losses import _td_loss
 from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer
 from curiousq.replay.buffer import rng_state_array, set_rng_state
-from curiousq.validate import is_int
+from curiousq.validate import float_array, is_int
 
 
 class NonFiniteError(FloatingPointError):
@@ -199,12 +199,7 @@ class Agent:
         self.epsilon = self.config.epsilon_at(episode, episodes)
 
     def _as_batch(self, obs: object) -> np.ndarray:
-        try:
-            x = np.asarray(obs, dtype=self.dtype)
-        except (TypeError, ValueError):
-            raise TypeError(
-                f"observations must be arrays of numbers, got {type(obs).__name__}"
-            ) from None
+        x = float_array(obs, "observations", dtype=self.dtype, finite=False)
         if x.ndim == 1:
             x = x[None]
         if x.ndim != 2 or x.shape[1] != self.obs_dim:
@@ -212,9 +207,7 @@ class Agent:
                 f"observations must have shape ({self.obs_dim},) or (B, {self.obs_dim}), "
                 f"got {np.shape(obs)}"
             )
-        if not np.isfinite(x).all():
-            raise ValueError("observations must be finite, got NaN or inf")
-        return x
+        return float_array(x, "observations")  # finite
 
     def q_values(self, obs: object) -> np.ndarray:
         """``Q(s, .)`` of the online network, ``(B, n_actions)``, for ``(B, obs_dim)`` or one."""

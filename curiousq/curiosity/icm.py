@@ -51,7 +51,7 @@ from curiousq.nn import Adam, Module, load_state_dict, mlp
 from curiousq.nn.losses import _cross_entropy_loss, _squared_error_grad
 from curiousq.nn.module import check_dtype
 from curiousq.rng import make_rng
-from curiousq.validate import check_nbytes
+from curiousq.validate import check_nbytes, float_array
 
 
 class ICMNetworks(Module):
@@ -197,17 +197,7 @@ class ICM:
         return s, a, s2
 
     def _obs(self, obs: object, name: str) -> np.ndarray:
-        try:
-            x = np.asarray(obs, dtype=self.dtype)
-        except (TypeError, ValueError):
-            raise TypeError(
-                f"{name} must be an array of numbers, got {type(obs).__name__}"
-            ) from None
-        if x.ndim != 2 or x.shape[1] != self.obs_dim:
-            raise ValueError(f"{name} must have shape (B, {self.obs_dim}), got {x.shape}")
-        if not np.isfinite(x).all():
-            raise ValueError(f"{name} must be finite, got NaN or inf")
-        return x
+        return float_array(obs, name, (None, self.obs_dim), dtype=self.dtype)
 
     # ---------------------------------------------------------------- forward
     def features(self, obs: np.ndarray) -> np.ndarray:

@@ -23,7 +23,6 @@ obstacle's corner and never squeezes between two diagonally touching obstacles.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Iterator
 
 import numpy as np
@@ -106,6 +105,8 @@ def bfs_steps(obstacles: np.ndarray, source: tuple[int, int], connectivity: int 
     (:func:`can_move`) out of the cells at distance ``k`` not reached before.
     """
     rows, cols = obstacles.shape
+    if not (0 <= source[0] < rows and 0 <= source[1] < cols):
+        raise ValueError(f"source {tuple(source)} is outside the map of shape {(rows, cols)}")
     width = cols + 2  # a frame of obstacles around the map: no bounds checks needed
     free = np.zeros((rows + 2, width), dtype=bool)
     free[1:-1, 1:-1] = ~obstacles
@@ -129,15 +130,6 @@ def bfs_steps(obstacles: np.ndarray, source: tuple[int, int], connectivity: int 
                 found.append(nxt)
             frontier = np.concatenate(found)
     return steps.reshape(rows + 2, width)[1:-1, 1:-1].copy()
-    steps[source] = 0
-    queue = deque([tuple(source)])
-    while queue:
-        cell = queue.popleft()
-        for nxt, _ in neighbours(obstacles, cell, connectivity):
-            if steps[nxt] < 0:
-                steps[nxt] = steps[cell] + 1
-                queue.append(nxt)
-    return steps
 
 
 def bfs_path(

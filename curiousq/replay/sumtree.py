@@ -68,7 +68,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from curiousq.validate import check_nbytes
+from curiousq.validate import check_nbytes, index_array
 
 DEFAULT_FANOUT = 32
 """Children of every inner node below the root (see ``benchmarks/bench_replay.py``)."""
@@ -101,22 +101,7 @@ def as_indices(indices: object, name: str, high: int) -> np.ndarray:
     ValueError
         Not 1-D, or a value outside ``[0, high)``.
     """
-    idx = np.asarray(indices)
-    if idx.ndim == 0:
-        idx = idx.reshape(1)
-    if idx.ndim != 1:
-        raise ValueError(f"{name} must be 1-D, got shape {idx.shape}")
-    # Signed or unsigned integers (bools refused); an empty list is float64, let it pass.
-    if idx.dtype.kind not in "iu" and (idx.size or idx.dtype.kind != "f"):
-        raise TypeError(f"{name} must hold integers, got dtype {idx.dtype}")
-    idx = idx.astype(np.int64, copy=False)
-    # One reduction checks both ends: read as unsigned, a negative int64 is
-    # 2**64 + value, far above any ``high``.
-    if idx.size and not idx.view(np.uint64).max() < high:
-        raise ValueError(
-            f"{name} must lie in [0, {high}), got values from {idx.min()} to {idx.max()}"
-        )
-    return idx
+    return index_array(indices, name, high)
 
 
 def _float_bits(x: float) -> np.uint64:
