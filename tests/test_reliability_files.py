@@ -160,3 +160,34 @@ def test_written_files_get_the_usual_permissions(tmp_path, umask):
     for name in ("f.bin", "g.txt"):
         mode = stat.S_IMODE((tmp_path / name).stat().st_mode)
         assert mode == 0o666 & ~umask, oct(mode)
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda raw: b"",
+        lambda raw: raw[: len(raw) // 2],
+        lambda raw: raw[:-20],
+        lambda raw: raw[:200] + bytes(b ^ 0xFF for b in raw[200:260]) + raw[260:],
+        lambda raw: b"not an npz file at all",
+    ],
+)
+def test_a_damaged_parameter_file_is_a_value_error_naming_it(tmp_path, damage):
+    from curiousq.nn import load_parameters, mlp, save_parameters
+
+    path = save_parameters(mlp([3, 8, 2], seed=0), tmp_path / "q.npz")
+    path.write_bytes(damage(path.read_bytes()))
+    net = mlp([3, 8, 2], seed=1)
+    before = net.flat_params.copy()
+    with pytest.raises(ValueError, match=r"q\.npz"):
+        load_parameters(net, path)
+    assert np.array_equal(net.flat_params, before)
+
+
+def test_a_missing_file_is_file_not_found(tmp_path):
+    from curiousq.nn import load_parameters, mlp
+
+    with pytest.raises(FileNotFoundError, match=r"nothing\.npz"):
+        load_parameters(mlp([2, 2], seed=0), tmp_path / "nothing.npz")
+    with pytest.raises(ValueError, match="is not a file"):
+        load_parameters(mlp([2, 2], seed=0), tmp_path)

@@ -457,7 +457,17 @@ class Agent:
         return state
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
-        """Restore :meth:`state_dict`; the saved config must equal this agent's."""
+        """Restore :meth:`state_dict`; the saved config must equal this agent's.
+
+        A missing key is a ``ValueError`` naming it. For a load that changes
+        nothing on failure, use :func:`~curiousq.agents.load_checkpoint`.
+        """
+        needed = ["config", "rng", "counters", "epsilon"]
+        if self.bonus is not None:
+            needed += ["bonus", "visit_keys", "visit_counts", "last_bonus"]
+        missing = [k for k in needed if k not in state]
+        if missing:
+            raise ValueError(f"the state is missing keys {missing}")
         saved = json.loads(str(state["config"]))
         mine = self.config.to_dict()
         differ = sorted(k for k in set(saved) | set(mine) if saved.get(k) != mine.get(k))

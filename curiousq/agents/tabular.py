@@ -149,6 +149,10 @@ class TabularAgentAdapter:
         }
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        needed = ("config", "q_a", "q_b", "rng", "visit_keys", "visit_counts", "last_bonus")
+        missing = [k for k in (*needed, "counters", "epsilon") if k not in state]
+        if missing:
+            raise ValueError(f"the state is missing keys {missing}")
         if json.loads(str(state["config"])) != self.config.to_dict():
             raise ValueError("the checkpoint was made with another config")
         for name in ("q_a", "q_b"):
