@@ -280,25 +280,37 @@ def equation_index_rows() -> list[dict[str, object]]:
     return rows
 
 
+def _per_file(tests: list[str]) -> list[str]:
+    """``file (n)`` for each test file in ``file::test`` entries, in order of appearance."""
+    counts: dict[str, int] = {}
+    for test in tests:
+        where = test.split("::")[0]
+        counts[where] = counts.get(where, 0) + 1
+    return [f"`{where}` ({n})" for where, n in counts.items()]
+
+
 def equation_index_markdown() -> str:
+    """The index table. Cells stay short (modules without ``curiousq/``, tests counted per
+    file) so that eight columns fit the page; the details are a click away."""
     lines = [
         "| eq. | what | restored form | function | used in | tests | notebook | guide |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for row in equation_index_rows():
-        name, tests = row["function"], row["tests"]
+        name = row["function"]
+        users = [u.removeprefix("curiousq/") for u in row["users"]]
         notebooks = [
-            f"[{p.stem[:2]}, cell {cell}](notebooks/{p.name})" for p, cell in row["notebooks"][:2]
+            f"[{p.stem[:2]}&nbsp;·&nbsp;cell&nbsp;{cell}](notebooks/{p.name})"
+            for p, cell in row["notebooks"][:2]
         ]
-        guides = [f"[{p.stem}](guide/{p.name})" for p in row["guides"][:3]]
+        guides = [f"[{p.stem}](guide/{p.name})" for p in row["guides"]]
         lines.append(
             f"| {row['number']} | {row['title']} | ${row['latex']}$ | "
             f"[`{name}`][curiousq.equations.{name}] | "
-            f"{'<br>'.join(f'`{u}`' for u in row['users']) or '—'} | "
-            f"{'<br>'.join(f'`{t}`' for t in tests[:4]) or '**none**'}"
-            f"{f' (+{len(tests) - 4} more)' if len(tests) > 4 else ''} | "
+            f"{'<br>'.join(f'`{u}`' for u in users) or '—'} | "
+            f"{'<br>'.join(_per_file(row['tests'])) or '**none**'} | "
             f"{'<br>'.join(notebooks) or '**none**'} | "
-            f"{'<br>'.join(guides) or '**none**'} |"
+            f"{', '.join(guides) or '**none**'} |"
         )
     return "\n".join(lines)
 
