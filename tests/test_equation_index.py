@@ -87,22 +87,21 @@ def test_the_index_page_is_generated_with_one_row_per_equation(hooks):
     page = (ROOT / "docs" / "equations-index.md").read_text(encoding="utf-8")
     assert hooks.MARKER in page
     assert "shared/" not in page
-    table = hooks.equation_index_markdown().splitlines()
-    header = [c.strip() for c in table[0].strip("|").split("|")]
-    assert header == [
-        "eq.",
-        "what",
-        "restored form",
-        "function",
-        "used in",
-        "tests",
-        "notebook",
-        "guide",
-    ]
-    body = table[2:]
-    assert [r.split("|")[1].strip() for r in body] == ALL
-    for row in body:
-        assert len(row.strip("|").split("|")) == len(header), row  # no stray "|" in a formula
+    out = hooks.on_page_markdown(page, page=None, config=None, files=None)
+    headers = {
+        "| eq. | what | restored form |": hooks.equation_forms_markdown(),
+        "| eq. | notebook | guide | function | used in | tests |": hooks.equation_index_markdown(),
+    }
+    for header, table in headers.items():
+        assert header in out
+        lines = table.splitlines()
+        assert lines[0] == header
+        body = lines[2:]
+        assert [r.split("|")[1].strip() for r in body] == ALL
+        width = header.count("|") - 1
+        for row in body:
+            assert len(row.strip("|").split("|")) == width, row  # no stray "|" in a formula
+            assert "**none**" not in row, row
 
 
 def test_used_in_follows_the_private_twin(rows):

@@ -289,12 +289,23 @@ def _per_file(tests: list[str]) -> list[str]:
     return [f"`{where}` ({n})" for where, n in counts.items()]
 
 
+def equation_forms_markdown() -> str:
+    """The first table of the index: each equation's number, name and restored form."""
+    from curiousq.equations import EQUATIONS
+
+    lines = ["| eq. | what | restored form |", "|---|---|---|"]
+    lines += [f"| {e.number} | {e.title} | ${e.latex}$ |" for e in EQUATIONS.values()]
+    return "\n".join(lines)
+
+
 def equation_index_markdown() -> str:
-    """The index table. Cells stay short (modules without ``curiousq/``, tests counted per
-    file) so that eight columns fit the page; the details are a click away."""
+    """The second table: where each equation is taught, implemented, used and tested.
+
+    Cells stay short (modules without ``curiousq/``, tests counted per file) so
+    that the table fits the page."""
     lines = [
-        "| eq. | what | restored form | function | used in | tests | notebook | guide |",
-        "|---|---|---|---|---|---|---|---|",
+        "| eq. | notebook | guide | function | used in | tests |",
+        "|---|---|---|---|---|---|",
     ]
     for row in equation_index_rows():
         name = row["function"]
@@ -305,19 +316,22 @@ def equation_index_markdown() -> str:
         ]
         guides = [f"[{p.stem}](guide/{p.name})" for p in row["guides"]]
         lines.append(
-            f"| {row['number']} | {row['title']} | ${row['latex']}$ | "
+            f"| {row['number']} | {'<br>'.join(notebooks) or '**none**'} | "
+            f"{', '.join(guides) or '**none**'} | "
             f"[`{name}`][curiousq.equations.{name}] | "
             f"{'<br>'.join(f'`{u}`' for u in users) or '—'} | "
-            f"{'<br>'.join(_per_file(row['tests'])) or '**none**'} | "
-            f"{'<br>'.join(notebooks) or '**none**'} | "
-            f"{', '.join(guides) or '**none**'} |"
+            f"{'<br>'.join(_per_file(row['tests'])) or '**none**'} |"
         )
     return "\n".join(lines)
 
 
 def on_page_markdown(markdown: str, page, config, files) -> str:
     if MARKER in markdown:
-        markdown = markdown.replace(MARKER, equation_index_markdown())
+        tables = (
+            f"{equation_forms_markdown()}\n\n## Where each is taught, implemented and tested\n\n"
+            f"{equation_index_markdown()}"
+        )
+        markdown = markdown.replace(MARKER, tables)
     return markdown
 
 
