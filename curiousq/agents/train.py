@@ -416,7 +416,7 @@ def train(
         The divergence guard: with the reward scale ``R`` (the largest
         ``|e_scale r_e| + |i_scale r_i|`` seen so far in this call, at least 1),
         training stops when an update's batch mean of ``max_a Q`` exceeds
-        ``limit = divergence_factor * R / (1 - gamma)`` in absolute value or
+        ``limit = divergence_factor * R / max(1 - gamma, 0.001)`` in absolute value or
         its TD loss exceeds ``limit ** 2``; and, after every episode, when a
         parameter or the Adam state (moments) of the Q network or the ICM is
         not finite. None turns the size checks off (the finiteness checks stay).
