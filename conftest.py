@@ -7,7 +7,14 @@ wait in one-second slices; the same fix applies to the test session.
 """
 
 import importlib.util
+import os
 from pathlib import Path
+
+# One BLAS thread for the tests and the notebooks' kernels (they inherit the
+# environment): on the library's small matrices it is faster, and on a shared
+# 2-core machine several BLAS threads per process slow everything down.
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 
 
 def _patch_nbclient() -> None:

@@ -77,7 +77,7 @@ def paths_figure(
     import matplotlib.pyplot as plt
 
     names = [f"{size}x{size}-{i}" for i in (1, 2, 3, 4)]
-    fig, axes = plt.subplots(1, 4, figsize=(22, 7.2), squeeze=False)
+    fig, axes = plt.subplots(2, 2, figsize=(13, 14.5), squeeze=False, layout="constrained")
     for ax, name in zip(axes.ravel(), names, strict=True):
         grid = load_map(name)
         paths, styles = {}, {}
@@ -96,7 +96,6 @@ def paths_figure(
             styles[label] = style
         draw_map(grid, paths=paths, ax=ax, title=name, styles=styles, legend=True)
     fig.suptitle(f"Paths on the {size}x{size} maps (seed 0; lengths in m, 1 cell = 1 m)")
-    fig.tight_layout()
     save_figure(fig, path)
     return fig
 
@@ -113,7 +112,7 @@ def convergence_figure(
     import matplotlib.pyplot as plt
 
     names = [f"{size}x{size}-{i}" for i in (1, 2, 3, 4)]
-    fig, axes = plt.subplots(4, 3, figsize=(17, 15), squeeze=False)
+    fig, axes = plt.subplots(4, 3, figsize=(17, 15), squeeze=False, layout="constrained")
     for row, name in enumerate(names):
         ax_steps, ax_return, ax_cost = axes[row]
         for method in ("improved", "paper", "double_q"):
@@ -143,6 +142,7 @@ def convergence_figure(
         ax_return.set(
             title=f"{name}: return per episode", xlabel="episode", ylabel="return (mean of 50)"
         )
+        ax_return.set_yscale("symlog", linthresh=1.0)  # the paper agent's -20 beside returns near 0
         ax_cost.set(title=f"{name}: best cost", xlabel="iteration", ylabel="length + penalties")
         if ax_cost.lines:
             ax_cost.set_yscale("log")
@@ -151,7 +151,6 @@ def convergence_figure(
                 ax.legend(fontsize=8)
             ax.grid(alpha=0.3)
     fig.suptitle(f"Convergence on the {size}x{size} maps (seed 0)")
-    fig.tight_layout()
     save_figure(fig, path)
     return fig
 

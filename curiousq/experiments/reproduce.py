@@ -364,6 +364,7 @@ def run_units(
     executor: cf.Executor | None = None,
     fresh: bool = False,
     progress: bool = True,
+    echo: Callable[[str], Any] | None = None,
     poll: float = 2.0,
 ) -> tuple[dict[str, dict[str, Any]], RunStats]:
     """Compute every unit without a valid record in ``out_dir/records``; return all records.
@@ -374,7 +375,8 @@ def run_units(
     unit finishes, under a lock file, so an interrupted run loses only the
     units in flight, and two processes never compute the same record: a unit
     locked by another live process is waited for (or taken over when that
-    process dies).
+    process dies). ``progress`` shows a tqdm bar with a line per finished
+    unit; without it, ``echo`` (e.g. ``print``) receives those lines.
 
     Returns
     -------
@@ -408,8 +410,8 @@ def run_units(
         bar.update(1)
         if progress:
             bar.write(line)
-        else:
-            print(line, flush=True)
+        elif echo is not None:
+            echo(line)
 
     def launch(batch: Sequence[Unit]) -> None:
         futures: dict[cf.Future, tuple[Unit, RecordLock]] = {}
@@ -528,7 +530,14 @@ def reproduce(
         context = process_pool(min(jobs, len(units)))
     start = time.perf_counter()
     with context as executor:
-        records, stats = run_units(units, out, executor=executor, fresh=fresh, progress=progress)
+        records, stats = run_units(
+            units,
+            out,
+            executor=executor,
+            fresh=fresh,
+            progress=progress,
+            echo=lambda line: print(line, flush=True),
+        )
     info = {
         "command": command or "curiousq reproduce",
         "commit": _commit(),
