@@ -3,6 +3,10 @@ site_description: Zhao et al. (Symmetry 2025) rebuilt in pure NumPy with hand-wr
 repo_url: ""
 docs_dir: docs
 strict: true
+# a run in progress (curiousq reproduce) leaves lock and temporary files under docs/results
+exclude_docs: |
+  *.lock
+  *.tmp
 
 theme:
   name: material
@@ -33,6 +37,8 @@ markdown_extensions:
 extra_javascript:
   - javascripts/mathjax.js
   - javascripts/vendor/mathjax/tex-mml-chtml.js
+  - javascripts/figures.js
+  - javascripts/tables.js
 
 extra_css:
   - stylesheets/extra.css
@@ -85,6 +91,7 @@ nav:
       - guide/agents.md
       - guide/planners.md
       - guide/learning-results.md
+      - guide/reproduce.md
   - Notebooks:
       - notebooks/README.md
       - notebooks/00_gridworld.ipynb
@@ -98,10 +105,12 @@ nav:
       - notebooks/08_improved_agent.ipynb
       - notebooks/09_classical_planners.ipynb
       - notebooks/10_metaheuristics.ipynb
+      - Reproducing the paper: notebooks/11_reproducing_the_paper.ipynb
   - API:
       - api/equations.md
       - api/rng.md
       - api/files.md
+      - api/validate.md
       - api/envs.md
       - api/nn.md
       - api/explore.md

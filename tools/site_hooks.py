@@ -16,7 +16,10 @@ a few things the Markdown pages get for free need fixing here, page by page
 3. **The table of contents** uses the ids the rendered headings really have
    (mkdocs-jupyter computes them twice, two ways, and they differ when a
    heading has a code span), and its ``$...$`` is typeset as math.
-4. A **download link** for the ``.ipynb`` on top of each notebook page; after
+4. The page **width** goes to the notebook: no left navigation column
+   (``on_page_markdown``), and its figures enlarge on a click
+   (``javascripts/figures.js``) rather than through glightbox.
+5. A **download link** for the ``.ipynb`` on top of each notebook page; after
    the build, the file served is the notebook as in the repository (no
    outputs), not the executed copy that was rendered.
 """
@@ -43,7 +46,11 @@ MATHJAX2 = re.compile(
 WIDGET_VIEW = '<script type="application/vnd.jupyter.widget-view+json">'
 WIDGET_STATE = '<script type="application/vnd.jupyter.widget-state+json">'
 LOCAL_LINK = re.compile(r'href="(?P<path>[^"#:?]+\.(?:md|ipynb))(?P<anchor>#[^"]*)?"')
-HEADING = re.compile(r'<h(?P<level>[1-6])\b[^>]*\bid="(?P<id>[^"]+)"', re.DOTALL)
+HEADING = re.compile(
+    r'<h(?P<level>[1-6])\b[^>]*\bid="(?P<id>[^"]+)"[^>]*>(?P<inner>.*?)</h(?P=level)>', re.DOTALL
+)
+ANCHOR_LINK = re.compile(r'<a class="anchor-link"[^>]*>.*?</a>', re.DOTALL)
+TAG = re.compile(r"<[^>]+>")
 INLINE_MATH = re.compile(r"\$(?P<tex>[^$]+)\$")
 
 
@@ -115,19 +122,48 @@ def _flat(items) -> list:
     return out
 
 
+def heading_text(inner: str) -> str:
+    """A heading's text (HTML-escaped, as a TOC title is) without its tags and its pilcrow link."""
+    return TAG.sub("", ANCHOR_LINK.sub("", inner)).strip()
+
+
 def fix_toc(html: str, toc) -> None:
-    """Give each TOC entry the id of its heading in ``html`` (in order, level by level)."""
-    headings = [(int(m["level"]), m["id"]) for m in HEADING.finditer(html)]
+    """Each TOC entry gets the id and the text of its heading in ``html`` (in order, by level).
+
+    mkdocs-jupyter's TOC drops a heading's code spans (``The `AgentConfig` and
+    presets`` became "The and presets", and its id lost the word too); its
+    ``$...$`` becomes MathJax-processed math.
+    """
+    headings = [
+        (int(m["level"]), m["id"], heading_text(m["inner"])) for m in HEADING.finditer(html)
+    ]
     start = 0
     for item in _flat(toc):
         for k in range(start, len(headings)):
             if headings[k][0] == item.level:
-                item.id = headings[k][1]
+                _, item.id, text = headings[k]
+                item.title = text or item.title
                 start = k + 1
                 break
         item.title = INLINE_MATH.sub(
             lambda m: f'<span class="arithmatex">\\({m["tex"]}\\)</span>', item.title
         )
+
+
+def on_page_markdown(markdown: str, page, config, files) -> str:
+    """Notebook pages: the width for the notebook (no left navigation), their own lightbox.
+
+    The figures of a notebook are wide and multi-panel: without the navigation
+    column the content gains about 240 px at 1280 px. glightbox would copy each
+    base64 figure into a link (twice the page's weight) and miss the figures
+    widgets draw; ``javascripts/figures.js`` enlarges notebook figures instead.
+    """
+    if is_notebook(page):
+        hide = page.meta.setdefault("hide", [])
+        if "navigation" not in hide:
+            hide.append("navigation")
+        page.meta["glightbox"] = False
+    return markdown
 
 
 _DOWNLOADS: dict[Path, Path] = {}  # notebook in docs/ -> where the site serves it

@@ -44,11 +44,12 @@ def test_links_relative_to_the_notebook_file_point_at_the_rendered_pages(site_ho
 
 def test_the_toc_takes_the_headings_ids_and_its_math_is_typeset(site_hooks):
     html = (
-        '<h1 id="notebook-08">Notebook 08</h1><h2 id="1-the-improvedagent-class">1.</h2>'
-        '<h3 id="a-detail">detail</h3><h2 id="5-try-it-alpha">5.</h2>'
+        '<h1 id="notebook-08">Notebook 08<a class="anchor-link" href="#notebook-08">¶</a></h1>'
+        '<h2 id="1-the-improvedagent-class">1. The <code>ImprovedAgent</code> class</h2>'
+        '<h3 id="a-detail">a detail</h3><h2 id="5-try-it-alpha">5. Try it: $\\alpha$</h2>'
     )
     top = AnchorLink("Notebook 08", "notebook-08", 1)
-    first = AnchorLink("1. The ImprovedAgent class", "1-the-class", 2)  # code span dropped
+    first = AnchorLink("1. The  class", "1-the-class", 2)  # mkdocs-jupyter dropped the code span
     first.children = [AnchorLink("a detail", "a-detail", 3)]
     second = AnchorLink(r"5. Try it: $\alpha$", "5-try-it", 2)
     top.children = [first, second]
@@ -58,6 +59,7 @@ def test_the_toc_takes_the_headings_ids_and_its_math_is_typeset(site_hooks):
         "a-detail",
         "5-try-it-alpha",
     ]
+    assert first.title == "1. The ImprovedAgent class" and top.title == "Notebook 08"
     assert second.title == r'5. Try it: <span class="arithmatex">\(\alpha\)</span>'
 
 
