@@ -75,6 +75,8 @@ def test_the_command_copies_them_and_reports_a_refusal_as_a_usage_error(tmp_path
 
 
 def test_a_built_wheel_ships_the_notebooks_inside_the_package(tmp_path):
+    # built with this environment's setuptools (no download): pyproject.toml asks for >= 68
+    pytest.importorskip("setuptools", minversion="68", reason="setuptools >= 68 builds curiousq")
     src = tmp_path / "src"  # a copy of the sources: the build writes build/ beside them
     src.mkdir()
     for name in ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md"):
