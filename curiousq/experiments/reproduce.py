@@ -399,7 +399,7 @@ def run_units(
     bar = tqdm(total=len(todo), desc="reproduce", unit="unit", disable=not progress)
     waiting: list[tuple[Unit, RecordLock]] = []
 
-    def finish(unit: Unit, record: dict[str, Any], lock: RecordLock) -> None:
+    def finish(unit: Unit, lock: RecordLock, record: dict[str, Any]) -> None:
         record = {"hash": hashes[unit.name], **record}
         write_record(record_path(out_dir, unit), record)
         lock.release()
@@ -415,6 +415,7 @@ def run_units(
 
     def launch(batch: Sequence[Unit]) -> None:
         futures: dict[cf.Future, tuple[Unit, RecordLock]] = {}
+        written: set[cf.Future] = set()
         try:
             for unit in batch:
                 lock = RecordLock(record_path(out_dir, unit))
@@ -432,9 +433,15 @@ def run_units(
                     bar.update(1)
                     continue
                 futures[executor.submit(run_unit, unit)] = (unit, lock)
+                # write what is already done (with the serial executor: this unit, now), so
+                # that an interruption loses only the units still in flight
+                for future in [f for f in futures if f.done() and f not in written]:
+                    written.add(future)
+                    finish(*futures[future], future.result())
             for future in cf.as_completed(futures):
-                unit, lock = futures[future]
-                finish(unit, future.result(), lock)
+                if future not in written:
+                    written.add(future)
+                    finish(*futures[future], future.result())
         finally:
             for future, (_, lock) in futures.items():
                 future.cancel()

@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -313,12 +314,13 @@ def test_a_unit_locked_by_a_live_process_is_waited_for(tmp_path):
     path = record_path(tmp_path, unit)
     path.parent.mkdir(parents=True)
     sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(1.5)"])
+    # reap it as soon as it exits (an unreaped child still "exists" for os.kill)
+    threading.Thread(target=sleeper.wait, daemon=True).start()
     lock = RecordLock(path)
     lock.path.write_text(f"{os.uname().nodename} {sleeper.pid}\n")
     assert not lock.acquire() and not lock.stale()
     start = time.monotonic()
     records, stats = run_units([unit], tmp_path, progress=False, poll=0.1)
-    sleeper.wait()
     assert time.monotonic() - start >= 1.0  # it waited for the other process
     assert stats.computed == 1 and records[unit.name]["length"] == 38.0
     assert not lock.path.exists()
