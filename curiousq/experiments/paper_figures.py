@@ -24,11 +24,12 @@ from curiousq.envs import draw_map, load_map
 from curiousq.experiments.figures import save_figure
 from curiousq.experiments.units import METHODS
 
-PATH_METHODS = ("any-angle", "astar-4", "improved", "ssa", "dbo", "pso")
+PATH_METHODS = ("any-angle", "astar-4", "improved", "pso-astar", "ssa", "dbo", "pso")
 PATH_STYLES = {
     "any-angle": {"color": "black", "linewidth": 1.0, "linestyle": "--"},
     "astar-4": {"color": "0.55", "linewidth": 1.2},
     "improved": {"color": "tab:blue", "linewidth": 2.2},
+    "pso-astar": {"color": "tab:purple", "linewidth": 1.5},
     "ssa": {"color": "tab:orange", "linewidth": 1.3},
     "dbo": {"color": "tab:green", "linewidth": 1.3},
     "pso": {"color": "tab:red", "linewidth": 1.3},
