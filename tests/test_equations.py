@@ -616,3 +616,10 @@ BAD = [
 def test_bad_input_raises_a_clear_error(call, error, match):
     with pytest.raises(error, match=match):
         call()
+
+
+def test_the_docstring_examples_run():
+    import doctest
+
+    result = doctest.testmod(eq)
+    assert result.attempted >= 25 and result.failed == 0
