@@ -153,3 +153,12 @@ def test_a_cell_without_an_assert_or_a_citation_does_not_count(hooks, tmp_path, 
     nbformat.write(nb, folder / "00_x.ipynb")
     monkeypatch.setattr(hooks, "ROOT", tmp_path)
     assert hooks.notebook_checks("state_value", "8") == [(folder / "00_x.ipynb", 3)]
+
+
+def test_the_equations_guide_snippets_run():
+    text = (ROOT / "docs" / "guide" / "equations.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", text, re.M | re.S)
+    assert blocks
+    namespace: dict = {}
+    for block in blocks:
+        exec(compile(block, "equations.md", "exec"), namespace)
