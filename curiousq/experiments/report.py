@@ -706,9 +706,11 @@ def write_report(
         f"NumPy {run_info['numpy']}, "
         f"{run_info['platform']}",
         f"- Units: {run_info['units']} ({run_info['computed']} computed in this invocation, "
-        f"{run_info['reused']} reused from earlier ones); jobs: {run_info['jobs']}",
-        f"- Wall time of this invocation: {run_info['wall_time']:.0f} s; sum of the units' own "
-        f"wall times: {run_info['unit_time']:.0f} s",
+        f"{run_info['reused']} reused from earlier ones, {run_info.get('missing', 0)} not run "
+        f"yet); jobs: {run_info['jobs']}",
+        f"- Wall time of this invocation: {run_info['wall_time']:.0f} s"
+        + (" (--report-only: nothing computed)" if run_info.get("report_only") else "")
+        + f"; sum of the units' own wall times: {run_info['unit_time']:.0f} s",
         "",
     ]
     path = out / "report.md"

@@ -365,6 +365,7 @@ def run_units(
     fresh: bool = False,
     progress: bool = True,
     echo: Callable[[str], Any] | None = None,
+    max_in_flight: int | None = None,
     poll: float = 2.0,
 ) -> tuple[dict[str, dict[str, Any]], RunStats]:
     """Compute every unit without a valid record in ``out_dir/records``; return all records.
@@ -377,6 +378,8 @@ def run_units(
     locked by another live process is waited for (or taken over when that
     process dies). ``progress`` shows a tqdm bar with a line per finished
     unit; without it, ``echo`` (e.g. ``print``) receives those lines.
+    ``max_in_flight`` bounds the units handed to the executor at once (the
+    pool's size: the others stay unlocked, free for another process).
 
     Returns
     -------
@@ -414,34 +417,41 @@ def run_units(
             echo(line)
 
     def launch(batch: Sequence[Unit]) -> None:
+        """Run ``batch``, at most ``max_in_flight`` units at a time, each under its lock.
+
+        A unit is locked only when it is handed to the executor, so that a second
+        process on the same folder can take the units this one has not reached yet.
+        """
+        queue = list(batch)
         futures: dict[cf.Future, tuple[Unit, RecordLock]] = {}
-        written: set[cf.Future] = set()
         try:
-            for unit in batch:
-                lock = RecordLock(record_path(out_dir, unit))
-                if not lock.acquire():
-                    waiting.append((unit, lock))
-                    continue
-                # another process may have finished it since we looked
-                found = (
-                    None if fresh else read_record(record_path(out_dir, unit), hashes[unit.name])
-                )
-                if found is not None:
-                    lock.release()
-                    records[unit.name] = found
-                    stats.reused += 1
-                    bar.update(1)
-                    continue
-                futures[executor.submit(run_unit, unit)] = (unit, lock)
-                # write what is already done (with the serial executor: this unit, now), so
-                # that an interruption loses only the units still in flight
-                for future in [f for f in futures if f.done() and f not in written]:
-                    written.add(future)
-                    finish(*futures[future], future.result())
-            for future in cf.as_completed(futures):
-                if future not in written:
-                    written.add(future)
-                    finish(*futures[future], future.result())
+            while queue or futures:
+                while queue and (max_in_flight is None or len(futures) < max_in_flight):
+                    unit = queue.pop(0)
+                    lock = RecordLock(record_path(out_dir, unit))
+                    if not lock.acquire():
+                        waiting.append((unit, lock))
+                        continue
+                    # another process may have finished it since we looked
+                    found = (
+                        None
+                        if fresh
+                        else read_record(record_path(out_dir, unit), hashes[unit.name])
+                    )
+                    if found is not None:
+                        lock.release()
+                        records[unit.name] = found
+                        stats.reused += 1
+                        bar.update(1)
+                        continue
+                    futures[executor.submit(run_unit, unit)] = (unit, lock)
+                    # the serial executor is done already: write it now
+                    for future in [f for f in futures if f.done()]:
+                        finish(*futures.pop(future), future.result())
+                if futures:
+                    done, _ = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
+                    for future in done:
+                        finish(*futures.pop(future), future.result())
         finally:
             for future, (_, lock) in futures.items():
                 future.cancel()
@@ -509,12 +519,15 @@ def reproduce(
     fresh: bool = False,
     progress: bool = True,
     command: str = "",
+    report_only: bool = False,
 ) -> Path:
     """Run the selected experiments (see :func:`plan`) and write ``report.md``; returns its path.
 
     Units run on a process pool of ``jobs`` workers (default: the CPU count;
     ``jobs=1`` runs them in this process), or on the Dask cluster whose
     scheduler is at ``scheduler`` (e.g. ``"tcp://10.0.0.5:8786"``).
+    ``report_only=True`` computes nothing: the report is written from the
+    valid records already in ``out_dir`` (the missing units show as "not run").
     """
     from curiousq.experiments.records import write_record as write_json
     from curiousq.experiments.report import machine_info, write_report
@@ -536,15 +549,24 @@ def reproduce(
     else:
         context = process_pool(min(jobs, len(units)))
     start = time.perf_counter()
-    with context as executor:
-        records, stats = run_units(
-            units,
-            out,
-            executor=executor,
-            fresh=fresh,
-            progress=progress,
-            echo=lambda line: print(line, flush=True),
-        )
+    if report_only:
+        records = {}
+        for unit in units:
+            found = read_record(record_path(out, unit), spec_hash(unit.spec()))
+            if found is not None:
+                records[unit.name] = found
+        stats = RunStats(reused=len(records))
+    else:
+        with context as executor:
+            records, stats = run_units(
+                units,
+                out,
+                executor=executor,
+                fresh=fresh,
+                progress=progress,
+                echo=lambda line: print(line, flush=True),
+                max_in_flight=None if scheduler is not None else jobs,
+            )
     info = {
         "command": command or "curiousq reproduce",
         "commit": _commit(),
@@ -552,10 +574,12 @@ def reproduce(
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         **machine_info(),
         "units": len(units),
+        "missing": len(units) - len(records),
         "computed": stats.computed,
         "reused": stats.reused + stats.waited,
         "jobs": "Dask " + scheduler if scheduler else jobs,
         "wall_time": time.perf_counter() - start,
+        "report_only": report_only,
         "unit_time": sum(r["timing"]["wall_time"] for r in records.values()),
     }
     budget_obj = BUDGETS[budget] if isinstance(budget, str) else budget
@@ -587,6 +611,11 @@ def add_arguments(parser: Any) -> None:
         "--fresh", action="store_true", help="recompute every unit (default: resume)"
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="compute nothing: write the report from the records already in --out",
+    )
 
 
 def _split(text: str | None) -> list[str] | None:
@@ -607,6 +636,7 @@ def main(args: Any, command: str = "") -> int:
         fresh=args.fresh,
         progress=not args.no_progress,
         command=command,
+        report_only=args.report_only,
     )
     print(f"report: {report}")
     return 0

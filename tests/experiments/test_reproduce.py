@@ -191,6 +191,18 @@ def test_every_experiment_writes_its_tables_and_figures(tiny_run):
     assert not list(out.rglob("*.lock")) and not list(out.rglob("*.tmp*"))
 
 
+def test_report_only_computes_nothing(tiny_run, tmp_path):
+    out, _ = tiny_run
+    maps = ["20x20-1", "25x25-moving-1"]
+    again = reproduce(TINY, maps=maps, out_dir=out, report_only=True, progress=False)
+    info = load_json(out / "run.json")
+    assert info["report_only"] and info["computed"] == 0 and info["missing"] == 0
+    assert "nothing computed" in again.read_text()
+    empty = reproduce(TINY, maps=maps, out_dir=tmp_path, report_only=True, progress=False)
+    assert load_json(tmp_path / "run.json")["missing"] == load_json(tmp_path / "run.json")["units"]
+    assert "not run" in empty.read_text() and not (tmp_path / "records").exists()
+
+
 def _all_records(folder: Path) -> list[dict]:
     return [json.loads(p.read_text()) for p in folder.rglob("*.json")] if folder.exists() else []
 
@@ -338,8 +350,9 @@ def test_a_stale_lock_is_taken_over(tmp_path):
     assert not lock.path.exists()
     with RecordLock(tmp_path / "x.json") as held:
         assert held.held
-        with pytest.raises(RuntimeError, match="held by another process"), RecordLock(
-            tmp_path / "x.json"
+        with (
+            pytest.raises(RuntimeError, match="held by another process"),
+            RecordLock(tmp_path / "x.json"),
         ):
             pass
 
