@@ -415,6 +415,19 @@ def moving_table(records: Sequence[dict[str, Any]]) -> str:
     return _markdown(header, rows)
 
 
+def timing_table(records: Sequence[dict[str, Any]]) -> str:
+    """Where the time goes: per kind and method, the units' median and total wall time."""
+    groups: dict[tuple[str, str], list[float]] = {}
+    for r in records:
+        groups.setdefault((r["kind"], r["method"]), []).append(r["timing"]["wall_time"])
+    header = ["kind", "method", "units", "median s per unit", "total s"]
+    rows = [
+        [kind, METHODS[m].label, str(len(t)), f"{np.median(t):,.1f}", f"{np.sum(t):,.0f}"]
+        for (kind, m), t in sorted(groups.items())
+    ]
+    return _markdown(header, rows)
+
+
 def _write_text(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path, "w") as f:
@@ -711,6 +724,13 @@ def write_report(
         f"- Wall time of this invocation: {run_info['wall_time']:.0f} s"
         + (" (--report-only: nothing computed)" if run_info.get("report_only") else "")
         + f"; sum of the units' own wall times: {run_info['unit_time']:.0f} s",
+        "",
+    ]
+    lines += [
+        "Where the time went (each unit's own wall time; on a shared machine these are upper "
+        "bounds):",
+        "",
+        timing_table(recs),
         "",
     ]
     path = out / "report.md"
