@@ -162,3 +162,12 @@ def test_the_equations_guide_snippets_run():
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, "equations.md", "exec"), namespace)
+
+
+def test_notebook_links_carry_the_cells_anchor(rows, hooks):
+    import json
+
+    path, cell = rows["1"]["notebooks"][0]
+    cell_id = json.loads(path.read_text())["cells"][cell - 1]["id"]
+    assert hooks.notebook_link(path, cell) == f"notebooks/{path.name}#cell-id={cell_id}"
+    assert f"#cell-id={cell_id})" in hooks.equation_index_markdown()

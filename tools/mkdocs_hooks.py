@@ -243,6 +243,22 @@ def notebook_checks(name: str, number: str) -> list[tuple[Path, int]]:
     return found
 
 
+@functools.cache
+def _cell_ids(path: Path, mtime: float) -> list[str | None]:
+    """The ``id`` of each cell (nbformat 4.5), ``None`` where a cell has none."""
+    import json
+
+    return [c.get("id") for c in json.loads(path.read_text(encoding="utf-8"))["cells"]]
+
+
+def notebook_link(path: Path, cell: int) -> str:
+    """The docs link to cell ``cell`` (from 1) of a notebook: its page, at the cell's anchor.
+
+    nbconvert's HTML gives every cell with an id the anchor ``cell-id=<id>``."""
+    cell_id = _cell_ids(path, path.stat().st_mtime)[cell - 1]
+    return f"notebooks/{path.name}" + (f"#cell-id={cell_id}" if cell_id else "")
+
+
 def guide_pages(name: str) -> list[Path]:
     """The guide pages (``docs/guide/*.md``) that name the function ``name`` in inline code."""
     word = re.compile(rf"\b{re.escape(name)}\b")
@@ -311,7 +327,7 @@ def equation_index_markdown() -> str:
         name = row["function"]
         users = [u.removeprefix("curiousq/") for u in row["users"]]
         notebooks = [
-            f"[{p.stem[:2]}&nbsp;·&nbsp;cell&nbsp;{cell}](notebooks/{p.name})"
+            f"[{p.stem[:2]}&nbsp;·&nbsp;cell&nbsp;{cell}]({notebook_link(p, cell)})"
             for p, cell in row["notebooks"][:2]
         ]
         guides = [f"[{p.stem}](guide/{p.name})" for p in row["guides"]]
