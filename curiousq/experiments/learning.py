@@ -41,7 +41,11 @@ from tqdm.auto import tqdm
 
 from curiousq.agents import make_agent, make_env, optimal_length, train
 from curiousq.envs import GridMap, Rewards, list_maps
+from curiousq.experiments.records import RecordLock, load_json, spec_hash
 from curiousq.files import atomic_write
+
+CHECKPOINT_EVERY = 100
+"""Episodes between the checkpoints of a run in progress (``out_dir/.checkpoints/``)."""
 
 STATIC_MAPS = tuple(name for name in list_maps() if "moving" not in name)
 """The 12 static shipped maps: ``20x20-1`` .. ``30x30-4``."""
@@ -299,10 +303,44 @@ def truncate_at_stop(result: dict[str, Any], spec: RunSpec) -> dict[str, Any]:
     return out
 
 
+def _saved_spec(spec: RunSpec) -> dict[str, Any]:
+    """``spec`` as a result file stores it (environment overrides as their repr)."""
+    mine = asdict(spec) | {"env": {k: repr(v) for k, v in spec.env.items()}}
+    return json.loads(json.dumps(mine))  # tuples become lists
+
+
+def _valid(path: Path, spec: RunSpec) -> dict[str, Any] | None:
+    """The result at ``path`` if it is this spec's run, else None (missing, damaged or stale).
+
+    A result carries the hash of its spec; one written before results had a
+    hash counts when its stored spec equals this one.
+    """
+    if not path.exists():
+        return None
+    try:
+        saved = load_json(path)
+    except ValueError:
+        return None
+    mine = _saved_spec(spec)
+    if "hash" in saved:
+        return saved if saved["hash"] == spec_hash(mine) else None
+    return saved if saved.get("spec") == mine else None
+
+
 def run_one(
-    spec: RunSpec, out_dir: str | os.PathLike, reuse_from: str | os.PathLike | None = None
+    spec: RunSpec,
+    out_dir: str | os.PathLike,
+    reuse_from: str | os.PathLike | None = None,
+    *,
+    poll: float = 5.0,
 ) -> dict[str, Any]:
-    """Train one run (or read it back if its JSON exists) and return its result.
+    """Train one run (or read it back if its JSON holds this very spec) and return its result.
+
+    A result file whose spec differs (another budget, say) is not returned:
+    the run is trained again and the file replaced. While it trains, a lock
+    file beside the result keeps other processes from training it too (they
+    wait for it); a checkpoint every :data:`CHECKPOINT_EVERY` episodes under
+    ``out_dir/.checkpoints/`` lets a killed run resume where it was.
 
     The result holds the settings, the environment steps, learning steps and
     wall time, every greedy evaluation (episode, environment steps so far,
@@ -317,13 +355,29 @@ def run_one(
     early stopping it is a copy under this run's tag.
     """
     path = Path(out_dir) / spec.filename
-    if path.exists():
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
+    found = _valid(path, spec)
+    if found is not None:
+        return found
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lock = RecordLock(path)
+    while not lock.acquire():  # another process trains it: wait for its result (or its death)
+        time.sleep(poll)
+        found = _valid(path, spec)
+        if found is not None:
+            return found
+    try:
+        found = _valid(path, spec)
+        return found if found is not None else _train_run(spec, path, reuse_from)
+    finally:
+        lock.release()
+
+
+def _train_run(spec: RunSpec, path: Path, reuse_from: str | os.PathLike | None) -> dict[str, Any]:
+    digest = spec_hash(_saved_spec(spec))
     if reuse_from is not None:
         for other in load_results(reuse_from):
             if _same_run(other["spec"], spec):
-                result = _clean(truncate_at_stop(other, spec))
+                result = _clean({**truncate_at_stop(other, spec), "hash": digest})
                 write_json(path, result)
                 return result
     grid = spec.map if spec.map_text is None else GridMap.from_text(spec.map_text, name=spec.map)
@@ -332,9 +386,19 @@ def run_one(
     callbacks = []
     if spec.stop_after_optimal is not None:
         callbacks.append(stop_when_optimal(spec.stop_after_optimal))
+    checkpoint = path.parent / ".checkpoints" / f"{path.stem}.{digest[:16]}.npz"
+    checkpoint.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     log = train(
-        agent, env, spec.episodes, eval_every=spec.eval_every, progress=False, callbacks=callbacks
+        agent,
+        env,
+        spec.episodes,
+        eval_every=spec.eval_every,
+        progress=False,
+        callbacks=callbacks,
+        checkpoint_every=CHECKPOINT_EVERY,
+        checkpoint_path=checkpoint,
+        resume=checkpoint.exists(),
     )
     wall = time.perf_counter() - start
     stopped = len(log) < spec.episodes
@@ -381,8 +445,9 @@ def run_one(
         },
         "per_100_episodes": summary,
     }
-    result = _clean(result)
+    result = _clean({**result, "hash": digest})
     write_json(path, result)
+    checkpoint.unlink(missing_ok=True)
     return result
 
 
@@ -549,11 +614,7 @@ def run_ablation(
 
 def load_results(out_dir: str | os.PathLike) -> list[dict[str, Any]]:
     """Every run JSON in ``out_dir``, sorted by file name."""
-    results = []
-    for path in sorted(Path(out_dir).glob("*.json")):
-        with open(path, encoding="utf-8") as f:
-            results.append(json.load(f))
-    return results
+    return [load_json(path) for path in sorted(Path(out_dir).glob("*.json"))]
 
 
 # ----------------------------------------------------------------------- tables

@@ -161,3 +161,82 @@ def test_the_command_line_runs_as_a_package_module(tmp_path):
     )
     assert out.stdout.startswith("## acceptance") and "| tiny |" in out.stdout
     assert "RuntimeWarning" not in out.stderr
+
+
+def test_a_result_of_another_budget_is_rerun_not_returned(tmp_path):
+    short = run_one(_spec(episodes=2), tmp_path)
+    assert short["episodes_run"] == 2 and "hash" in short
+    longer = run_one(_spec(episodes=4), tmp_path)  # same file name, another spec
+    assert longer["episodes_run"] == 4 and longer["hash"] != short["hash"]
+    assert json.loads((tmp_path / _spec().filename).read_text())["episodes_run"] == 4
+    # a damaged file is rerun too
+    (tmp_path / _spec().filename).write_text('{"spec": ')
+    assert run_one(_spec(episodes=4), tmp_path)["episodes_run"] == 4
+    assert not list(tmp_path.rglob("*.lock")) and not list((tmp_path / ".checkpoints").iterdir())
+
+
+def test_a_result_written_before_hashes_counts_when_its_spec_matches(tmp_path):
+    result = run_one(_spec(episodes=2), tmp_path)
+    path = tmp_path / _spec().filename
+    legacy = {k: v for k, v in result.items() if k != "hash"}
+    legacy["wall_time"] = -1.0
+    path.write_text(json.dumps(legacy))
+    assert run_one(_spec(episodes=2), tmp_path)["wall_time"] == -1.0
+    assert run_one(_spec(episodes=3), tmp_path)["episodes_run"] == 3
+
+
+def test_a_run_locked_by_another_process_is_waited_for(tmp_path):
+    import os
+    import subprocess
+    import sys
+    import threading
+    import time
+
+    from curiousq.experiments.records import RecordLock
+
+    spec = _spec(episodes=2)
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(1.0)"])
+    threading.Thread(target=holder.wait, daemon=True).start()
+    lock = RecordLock(tmp_path / spec.filename)
+    lock.path.write_text(f"{os.uname().nodename} {holder.pid}\n")
+    start = time.monotonic()
+    result = run_one(spec, tmp_path, poll=0.1)
+    assert time.monotonic() - start >= 0.9 and result["episodes_run"] == 2
+    assert not lock.path.exists()
+
+
+KILL_RUN = """
+import sys
+from curiousq.experiments import RunSpec, run_one
+spec = RunSpec("improved", "improved", "tiny", 0, 400, {{}}, {{}}, 100, map_text={tiny!r})
+run_one(spec, sys.argv[1])
+"""
+
+
+def test_a_run_killed_mid_way_resumes_from_its_checkpoint(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "run.py"
+    script.write_text(KILL_RUN.format(tiny=TINY))
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, str(script), str(killed)], env=env)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and not list(killed.glob(".checkpoints/*.npz")):
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert list(killed.glob(".checkpoints/*.npz")) and not list(killed.glob("*.json"))
+    subprocess.run([sys.executable, str(script), str(killed)], env=env, check=True, timeout=600)
+    whole = tmp_path / "whole"
+    subprocess.run([sys.executable, str(script), str(whole)], env=env, check=True, timeout=600)
+    a = json.loads(next(killed.glob("*.json")).read_text())
+    b = json.loads(next(whole.glob("*.json")).read_text())
+    for key in ("wall_time", "us_per_step"):
+        a.pop(key), b.pop(key)
+    assert a == b  # resumed bit-identically from the checkpoint
+    assert not list(killed.glob(".checkpoints/*.npz"))
