@@ -92,6 +92,7 @@ nav:
       - guide/planners.md
       - guide/learning-results.md
       - guide/reproduce.md
+      - guide/testing-your-own.md
   - Notebooks:
       - notebooks/README.md
       - notebooks/00_gridworld.ipynb
@@ -106,11 +107,24 @@ nav:
       - notebooks/09_classical_planners.ipynb
       - notebooks/10_metaheuristics.ipynb
       - Reproducing the paper: notebooks/11_reproducing_the_paper.ipynb
+      - Solutions:
+          - notebooks/solutions/00_gridworld.ipynb
+          - notebooks/solutions/01_q_learning.ipynb
+          - notebooks/solutions/02_double_q.ipynb
+          - notebooks/solutions/03_neural_networks.ipynb
+          - notebooks/solutions/04_exploration.ipynb
+          - notebooks/solutions/05_prioritized_replay.ipynb
+          - notebooks/solutions/06_dqn_to_dueling_double_dqn.ipynb
+          - notebooks/solutions/07_curiosity.ipynb
+          - notebooks/solutions/08_improved_agent.ipynb
+          - notebooks/solutions/09_classical_planners.ipynb
+          - notebooks/solutions/10_metaheuristics.ipynb
   - API:
       - api/equations.md
       - api/rng.md
       - api/files.md
       - api/validate.md
+      - api/exercises.md
       - api/envs.md
       - api/nn.md
       - api/explore.md
