@@ -443,48 +443,49 @@ def _csv(rows: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def _sentence_table2(data: list[dict[str, Any]]) -> str:
-    """What agrees and what does not, from the Table 2 data."""
-
-    def count(method: str, pred) -> tuple[int, int]:
-        rows = [d for d in data if d["method"] == method and d.get("n")]
-        return sum(1 for d in rows if pred(d)), len(rows)
-
+def _sentence_table2(data: list[dict[str, Any]], static: Sequence[dict[str, Any]]) -> str:
+    """What agrees with the paper's Table 2 and what does not, computed from the records."""
     parts = []
     for m in ("ssa", "dbo", "pso"):
-        valid, n = count(m, lambda d: d["valid"] == d["n"])
-        if n:
+        rows = [d for d in data if d["method"] == m and d.get("n")]
+        if rows:
+            valid = sum(1 for d in rows if d["valid"] == d["n"])
             parts.append(
-                f"{METHODS[m].label} finds a collision-free path on {valid} of {n} maps "
-                "for every seed"
+                f"{METHODS[m].label} ends collision-free for every seed on {valid} of "
+                f"{len(rows)} maps"
             )
-    below, n = count(
-        "improved", lambda d: d["mean"] is not None and d["mean"] < d["optimum"] - 1e-9
-    )
-    opt, n2 = count(
-        "improved", lambda d: d["mean"] is not None and abs(d["mean"] - d["optimum"]) < 1e-9
-    )
-    paper_below = sum(
-        1
-        for d in data
-        if d["method"] == "improved"
-        and d.get("n")
-        and d.get("optimum")
-        and d["paper"] < d["optimum"]
-    )
-    text = "; ".join(parts) + "." if parts else ""
-    if n2:
+    text = ("; ".join(parts) + ".") if parts else ""
+    seeded = [r for r in static if r["method"].endswith("-astar")]
+    if seeded:
+        ok = [r for r in seeded if r["length"] is not None]
         text += (
-            f" Our improved agent's greedy path is 4-connected and equals the 4-connected optimum "
-            f"on {opt} of {n2} maps it was trained on ({below} below it: none can be). "
+            f" Seeded with the smoothed A* path they are collision-free in {len(ok)} of "
+            f"{len(seeded)} runs"
         )
-    any_angle = [d for d in data if d["method"] == "improved" and d.get("n")]
-    if any_angle:
+        if ok:
+            ratios = [r["ratio"] for r in ok]
+            text += f", at x{min(ratios):.3f} to x{max(ratios):.3f} of the any-angle optimum"
+        text += "."
+    ours = [d for d in data if d["method"] == "improved" and d.get("n")]
+    if ours:
+        optimal = sum(
+            1 for d in ours if d["mean"] is not None and abs(d["mean"] - d["optimum"]) < 1e-9
+        )
         text += (
-            f"The paper's improved lengths lie below the 4-connected optimum of our maps on "
-            f"{paper_below} of {len(any_angle)} of those maps: they cannot be 4-connected paths "
-            "on maps like ours, so the paper's robot moved diagonally or any-angle, and its "
-            "maps are not ours."
+            f" Our improved agent moves in 4-connected steps; its greedy path equals the "
+            f"4-connected optimum on {optimal} of the {len(ours)} maps it was trained on."
+        )
+    below = []
+    for d in (d for d in data if d["method"] == "improved"):
+        size = int(d["map"].split("x")[0])
+        if d["paper"] < 2 * (size - 1):
+            below.append(d["map"])
+    if below:
+        text += (
+            f" The paper's improved lengths are shorter than any 4-connected path between "
+            f"opposite corners can be (2 (n - 1) m on an n x n map) on {len(below)} of its 12 "
+            "maps, so its robot did not move in 4-connected steps; they are close to our "
+            "any-angle optima, which is the model to compare them with."
         )
     return text.strip()
 
@@ -554,7 +555,7 @@ def write_report(
             "",
             md,
             "",
-            _sentence_table2(data),
+            _sentence_table2(data, static),
             "",
             "### Every method against the optimum of its own motion model",
             "",
@@ -595,7 +596,8 @@ def write_report(
             lines += [
                 f"A* and Dijkstra give {same} lengths ({a['mean']:.2f} m, 4-connected): both are "
                 "optimal for the motion model, so they cannot differ. The paper's 40.93 m vs "
-                "43.17 m can only mean different motion models or different maps.",
+                "43.17 m means different motion models, different maps, or a search that is "
+                "not optimal.",
             ]
         imp = data.get("improved")
         if imp and imp["mean"] is not None and a and a["mean"] is not None:
