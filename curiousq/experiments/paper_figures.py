@@ -35,6 +35,9 @@ PATH_STYLES = {
     "pso": {"color": "tab:red", "linewidth": 1.3},
 }
 COLOURS = {
+    "any-angle": "black",
+    "astar-4": "0.55",
+    "astar-8": "0.75",
     "improved": "tab:blue",
     "paper": "tab:purple",
     "double_q": "tab:brown",
@@ -178,16 +181,28 @@ def length_bars_figure(
         means = [table[method].get(s) for s in sizes]
         heights = [m[0] if m else 0.0 for m in means]
         errors = [m[1] if m else 0.0 for m in means]
-        ax.bar(xs, heights, width, yerr=errors, capsize=3, label=METHODS[method].label)
+        seeded = "-astar" in method
+        ax.bar(
+            xs,
+            heights,
+            width,
+            yerr=errors,
+            capsize=3,
+            label=METHODS[method].label,
+            color=COLOURS.get(method),
+            hatch="//" if seeded else None,
+            edgecolor="white" if seeded else None,
+        )
         for x, m, s in zip(xs, means, sizes, strict=True):
             if m is None:
-                ax.text(x, 1, "n/a", ha="center", va="bottom", rotation=90, fontsize=8)
+                note = "no valid path" if s in table[method] else "not run"
+                ax.text(x, 1, note, ha="center", va="bottom", rotation=90, fontsize=8)
             if method in paper and s in paper[method]:
                 ax.plot(x, paper[method][s], "kx", markersize=8)
     ax.plot([], [], "kx", label="paper (Table 2 means)")
     ax.set_xticks(np.arange(len(sizes)), [f"{s}x{s}" for s in sizes])
     ax.set_ylabel("mean path length (m)")
-    ax.set_title("Mean path length per map size (error bars: std over seeds; n/a: no valid path)")
+    ax.set_title("Mean path length per map size (error bars: std over seeds)")
     ax.legend(fontsize=8, ncol=3)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
@@ -216,7 +231,12 @@ def cumulative_reward_figure(
                 continue
             curve = r["curve"]
             ep = np.arange(1, len(curve["extrinsic"]) + 1)
-            style = {"color": COLOURS[r["method"]], "alpha": 0.8}
+            index = int(r["map"].rsplit("-", 1)[1]) - 1  # one colour per map, one line per method
+            style = {
+                "color": f"C{index}",
+                "linestyle": "-" if r["method"] == "improved" else "--",
+                "alpha": 0.85,
+            }
             own = np.cumsum(curve["extrinsic"])
             paper_scale = np.cumsum(
                 500.0 * np.asarray(curve["success"], float)

@@ -665,12 +665,14 @@ def write_report(
                 fig15_table(static),
                 "",
                 "The paper reports 1.9917e6 (20x20) and 4.427e6 (30x30) over 20,000 episodes with "
-                "+500 per goal and -50 per collision. A cumulative reward counts episodes more "
-                "than "
-                "it measures learning: 1.99e6 is what about 4,000 goals cost nothing else. Our "
-                "improved preset uses +1 / -0.1 per collision / -0.01 per step and stops once its "
-                "greedy path is optimal, so we show both its own sum and the same episodes "
-                "re-scored with the paper's rewards; the paper agent (Table 1, +500 / -50, an "
+                "+500 per goal and -50 per collision: net of collisions, "
+                f"{PAPER_FIG15[20] / 500:,.0f} and {PAPER_FIG15[30] / 500:,.0f} goals' worth. A "
+                "cumulative reward counts episodes more than it measures learning. Our "
+                "improved preset uses +1 per goal, -0.1 per collision and -0.01 per step, lets a "
+                "collision leave the robot in place (so an exploring episode can collide many "
+                "times) and stops once its greedy path is optimal; we show its own sum and the "
+                "same episodes re-scored with the paper's rewards; the paper agent (Table 1, "
+                "+500 / -50, an "
                 "episode ends at a collision) is shown in its own scale.",
                 "",
             ]
