@@ -1,6 +1,6 @@
 r"""Agent: the DQN family with switchable components, one class.
 
-One learning step, as data (``shared/design/ARCHITECTURE.md``), is
+One learning step, as data, is
 :meth:`Agent.update` read top to bottom:
 
 1. **sample** a batch from the replay memory (uniform, or prioritized with

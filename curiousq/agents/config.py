@@ -26,7 +26,7 @@ network 3 x 64 x 32 x 4      (64, 32)               ``hidden``
 Table 1's "epsilon 0.9" is read as the probability of the *greedy* action, as
 in the PyTorch DQN tutorial whose names (``MEMORY_CAPACITY``,
 ``TARGET_REPLACE_ITER``) Table 1 uses, so ``epsilon = 0.1`` is the probability
-of a random action (``shared/paper/NOTES.md``). It is used when
+of a random action (see "The paper" in the docs). It is used when
 ``schedule="constant"``; the default ``schedule="paper"`` is the paper's
 dynamic epsilon: 0.7, then 0.3 once ``episode / episodes > 0.4``, then 0.05
 once it is ``> 0.8`` (:func:`curiousq.explore.paper_schedule`).
