@@ -121,12 +121,13 @@ BUDGETS: dict[str, Budget] = {
         moving_train={"episodes": 400, "eval_every": 25, "stop_after_optimal": 3},
         moving_eval={"eval_episodes": 20, "eval_seed0": 10_000},
         agent_maps=("20x20-1", "20x20-2", "20x20-3", "20x20-4"),
-        moving_maps=("25x25-moving-1",),
+        moving_maps=("25x25-moving-2",),
         note=(
             "quick: one seed; the planners on all 12 maps, the metaheuristics with 100 "
             "iterations; the agents and tabular Double Q on the four 20x20 maps only (at most "
             "400 improved episodes, stopped after 3 optimal evaluations in a row; 300 paper "
-            "episodes); the moving obstacle on 25x25-moving-1 only, evaluated on 20 episodes."
+            "episodes), so Fig. 9 has no agent columns; the moving obstacle on 25x25-moving-2 "
+            "only (the moving map the agent learns fastest), evaluated on 20 episodes."
         ),
     ),
     "full": Budget(
