@@ -155,7 +155,7 @@ def _cell(s: dict[str, Any] | None) -> str:
     if s is None:
         return "not run"
     if s["valid"] == 0:
-        return f"no valid path ({s['n']}/{s['n']} collide or fail)"
+        return "no valid path" + (f" ({s['n']}/{s['n']} seeds)" if s["n"] > 1 else "")
     text = f"{s['mean']:.2f}" if s["n"] == 1 else f"{s['mean']:.2f} ± {s['std']:.2f}"
     if s["valid"] < s["n"]:
         text += f" ({s['n'] - s['valid']}/{s['n']} fail)"
