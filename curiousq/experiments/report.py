@@ -704,6 +704,13 @@ def write_report(
             failed = sum(1 for r in agent for e in r["episodes"] if not e["reached"])
             text = f"The agent's mean success rate is {rate:.0%}, so it {goal} the 95 % goal"
             text += f"; A* replanning on the same seeds: {rrate:.0%}." if replan else "."
+            stuck = sum(1 for r in replan for e in r["episodes"] if not e["reached"])
+            if stuck:
+                text += (
+                    f" A* replanning stops in {stuck} episodes: when the obstacle cuts every "
+                    "path at that moment it has no plan, and the grid world has no wait action "
+                    "(`replan_in_world` then ends the episode)."
+                )
             if failed:
                 text += (
                     f" Of its {failed} episodes that did not reach the goal, {looped} ended at the "
