@@ -23,88 +23,23 @@ from curiousq.experiments import paper_figures
 from curiousq.experiments.units import METHODS
 from curiousq.files import atomic_write
 
+TABLE2_MAPS = tuple(f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4))
+
+# fmt: off
 PAPER_TABLE2: dict[str, dict[str, float]] = {
-    "ssa": dict(
-        zip(
-            [f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4)],
-            [
-                35.0564,
-                33.2074,
-                31.7121,
-                37.0226,
-                43.8584,
-                52.4361,
-                46.0552,
-                43.5563,
-                59.3848,
-                61.1908,
-                66.6493,
-                62.3338,
-            ],
-            strict=True,
-        )
-    ),
-    "improved": dict(
-        zip(
-            [f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4)],
-            [
-                26.3478,
-                28.4268,
-                28.0192,
-                28.0932,
-                34.8282,
-                35.1193,
-                34.9859,
-                35.2752,
-                43.6276,
-                42.4656,
-                43.7405,
-                43.4581,
-            ],
-            strict=True,
-        )
-    ),
-    "dbo": dict(
-        zip(
-            [f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4)],
-            [
-                29.5514,
-                29.0778,
-                31.9641,
-                36.0067,
-                37.9499,
-                39.0432,
-                40.6303,
-                47.9148,
-                51.1516,
-                51.8012,
-                50.6116,
-                51.3346,
-            ],
-            strict=True,
-        )
-    ),
-    "pso": dict(
-        zip(
-            [f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4)],
-            [
-                31.4204,
-                30.3883,
-                30.6962,
-                30.8259,
-                38.0633,
-                39.0101,
-                37.4334,
-                41.4558,
-                46.6471,
-                50.1706,
-                48.1259,
-                50.5918,
-            ],
-            strict=True,
-        )
-    ),
+    method: dict(zip(TABLE2_MAPS, lengths, strict=True))
+    for method, lengths in {
+        "ssa": (35.0564, 33.2074, 31.7121, 37.0226, 43.8584, 52.4361, 46.0552, 43.5563,
+                59.3848, 61.1908, 66.6493, 62.3338),
+        "improved": (26.3478, 28.4268, 28.0192, 28.0932, 34.8282, 35.1193, 34.9859, 35.2752,
+                     43.6276, 42.4656, 43.7405, 43.4581),
+        "dbo": (29.5514, 29.0778, 31.9641, 36.0067, 37.9499, 39.0432, 40.6303, 47.9148,
+                51.1516, 51.8012, 50.6116, 51.3346),
+        "pso": (31.4204, 30.3883, 30.6962, 30.8259, 38.0633, 39.0101, 37.4334, 41.4558,
+                46.6471, 50.1706, 48.1259, 50.5918),
+    }.items()
 }
+# fmt: on
 """The paper's Table 2 (path length in m, on the paper's own maps, which are not published)."""
 
 PAPER_FIG9 = {"improved": 35.9478, "double_q": 48.2068, "astar-4": 40.9287, "dijkstra-4": 43.17}
@@ -114,6 +49,16 @@ PAPER_FIG15 = {20: 1.9917e6, 30: 4.427e6}
 """Cumulative reward the paper reports over 20,000 training episodes (+500 goal, -50 collision)."""
 
 TABLE2_METHODS = ("ssa", "dbo", "pso", "improved")
+FIG9_METHODS = (
+    "improved",
+    "double_q",
+    "astar-4",
+    "dijkstra-4",
+    "astar-8",
+    "dijkstra-8",
+    "any-angle",
+)
+"""The methods of the 25x25 comparison (Fig. 9) and their order in its table."""
 
 
 def _fmt(x: float | None, digits: int = 2) -> str:
@@ -251,15 +196,7 @@ def fig9_table(records: Sequence[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
         "ours / optimum",
     ]
     rows, data = [], {}
-    for m in (
-        "improved",
-        "double_q",
-        "astar-4",
-        "dijkstra-4",
-        "astar-8",
-        "dijkstra-8",
-        "any-angle",
-    ):
+    for m in FIG9_METHODS:
         per_map = [summarise(_by(records, "static", name, m)) for name in maps]
         ran = [s for s in per_map if s is not None]
         if not ran:

@@ -33,6 +33,7 @@ from typing import Any
 from tqdm.auto import tqdm
 
 from curiousq.experiments.records import RecordLock, read_record, spec_hash, write_record
+from curiousq.experiments.report import FIG9_METHODS
 from curiousq.experiments.units import METHODS, MOVING_METHODS, STATIC_METHODS, Unit, run_unit
 
 STATIC_MAPS = tuple(f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4))
@@ -51,15 +52,6 @@ EXPERIMENTS: dict[str, str] = {
 }
 """The experiments of the paper's Section 4, by name."""
 
-FIG9_METHODS = (
-    "improved",
-    "double_q",
-    "astar-4",
-    "dijkstra-4",
-    "astar-8",
-    "dijkstra-8",
-    "any-angle",
-)
 CONVERGENCE_METHODS = (
     "improved",
     "paper",
@@ -142,9 +134,9 @@ BUDGETS: dict[str, Budget] = {
         moving_eval={"eval_episodes": 100, "eval_seed0": 10_000},
         note=(
             "full: three seeds on every map. The paper's agent trains Table 1's 15,000 "
-            "episodes. The improved agent trains at most 3,000 episodes (the paper's 15,000 "
-            "would take about 5x as long: its runs stop once 5 greedy evaluations in a row are "
-            "optimal, so that the last-5 criterion holds at the stop); tabular Double Q at most "
+            "episodes. The improved agent trains at most 3,000, not 15,000, and stops once 5 "
+            "greedy evaluations in a row are optimal (the learning-results page shows the "
+            "policy staying optimal after that); tabular Double Q at most "
             "10,000. The metaheuristics get 300 iterations of 50 individuals (the paper gives "
             "no setting). The moving obstacle: 100 evaluation episodes per map."
         ),
