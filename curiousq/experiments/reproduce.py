@@ -473,19 +473,26 @@ def run_units(
 
 
 def _commit() -> str:
+    """The git commit of the checkout this module runs from, if it runs from one."""
     import subprocess
 
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            cwd=Path(__file__).resolve().parent,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return "unknown (not a git checkout)"
-    return out.stdout.strip() if out.returncode == 0 else "unknown (not a git checkout)"
+    here = Path(__file__).resolve()
+    unknown = "unknown (installed, not run from a git checkout)"
+
+    def git(*args: str) -> str | None:
+        try:
+            out = subprocess.run(
+                ["git", *args], capture_output=True, text=True, timeout=5, cwd=here.parent
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return out.stdout.strip() if out.returncode == 0 else None
+
+    top = git("rev-parse", "--show-toplevel")
+    # only our own checkout: a virtual environment inside some other repository is not one
+    if top is None or Path(top, "curiousq", "experiments", "reproduce.py").resolve() != here:
+        return unknown
+    return git("rev-parse", "--short", "HEAD") or unknown
 
 
 def _check_writable(out_dir: Path) -> None:
