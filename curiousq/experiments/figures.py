@@ -41,7 +41,7 @@ def greedy_paths_figure(results: Sequence[dict[str, Any]], path: str | os.PathLi
 
     summary = acceptance_summary(results)
     names = list(summary)
-    cols = 4
+    cols = 2  # two panels a row: readable at the docs page width
     rows = math.ceil(len(names) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.6 * rows), squeeze=False)
     for ax, name in zip(axes.ravel(), names, strict=False):
@@ -75,7 +75,7 @@ def learning_curves_figure(
     for r in results:
         by_map.setdefault(r["spec"]["map"], []).append(r)
     names = sorted(by_map, key=lambda m: (len(m), m))
-    cols = 4
+    cols = 2  # two panels a row: readable at the docs page width
     rows = math.ceil(len(names) / cols)
     fig, axes = plt.subplots(
         rows, cols, figsize=(4.0 * cols, 2.8 * rows), squeeze=False, sharex=True, sharey=True
