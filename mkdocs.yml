@@ -119,6 +119,7 @@ nav:
           - notebooks/solutions/08_improved_agent.ipynb
           - notebooks/solutions/09_classical_planners.ipynb
           - notebooks/solutions/10_metaheuristics.ipynb
+          - notebooks/solutions/11_reproducing_the_paper.ipynb
   - API:
       - api/equations.md
       - api/rng.md
