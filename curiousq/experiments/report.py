@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from curiousq.experiments import paper_figures
-from curiousq.experiments.units import METHODS
+from curiousq.experiments.units import METHODS, STATIC_METHODS
 from curiousq.files import atomic_write
 
 TABLE2_MAPS = tuple(f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4))
@@ -461,26 +461,7 @@ def write_report(
         md, data = table2(static, maps)
         _write_text(out / "table2.md", md + "\n")
         _write_text(out / "table2.csv", _csv(long_rows(static)))
-        ratio_methods = [
-            m
-            for m in (
-                "astar-4",
-                "dijkstra-4",
-                "astar-8",
-                "dijkstra-8",
-                "any-angle",
-                "ssa",
-                "dbo",
-                "pso",
-                "ssa-astar",
-                "dbo-astar",
-                "pso-astar",
-                "double_q",
-                "paper",
-                "improved",
-            )
-            if any(r["method"] == m for r in static)
-        ]
+        ratio_methods = [m for m in STATIC_METHODS if any(r["method"] == m for r in static)]
         lines += [
             "## Table 2: path length on the 12 static maps",
             "",
