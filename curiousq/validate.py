@@ -216,9 +216,7 @@ def index_array(value: object, name: str, high: int) -> np.ndarray:
     if idx.dtype.kind not in "iu" and (idx.size or idx.dtype.kind != "f"):
         raise TypeError(f"{name} must hold integers, got dtype {idx.dtype}")
     idx = idx.astype(np.int64, copy=False)
-    # One reduction checks both ends: read as unsigned, a negative int64 is
-    # 2**64 + value, far above any ``high``.
-    if idx.size and not idx.view(np.uint64).max() < high:
+    if idx.size and (idx.min() < 0 or idx.max() >= high):
         raise ValueError(
             f"{name} must lie in [0, {high}), got values from {idx.min()} to {idx.max()}"
         )

@@ -45,8 +45,7 @@ A call into NumPy costs about a microsecond whatever it computes on 64
 values, so the code counts calls: the running sums are ``np.add.accumulate``
 and the row sums ``np.add.reduce``, the ufuncs that ``np.cumsum`` and
 ``np.sum`` call after a few microseconds of dispatch (same results, bit for
-bit), and the input checks use one reduction each (see
-:func:`as_indices` and :func:`_within`).
+bit).
 
 Floating point: recompute *and* guard
 -------------------------------------
@@ -102,28 +101,6 @@ def as_indices(indices: object, name: str, high: int) -> np.ndarray:
         Not 1-D, or a value outside ``[0, high)``.
     """
     return index_array(indices, name, high)
-
-
-def _float_bits(x: float) -> np.uint64:
-    """The IEEE-754 bit pattern of ``x`` as a float64, read as an unsigned integer."""
-    return np.float64(x).view(np.uint64)
-
-
-_MAX_FINITE_BITS = _float_bits(np.finfo(np.float64).max)
-
-
-def _within(values: np.ndarray, upper_bits: np.uint64) -> bool:
-    """Whether every float64 in ``values`` lies in ``[+0.0, upper]``.
-
-    ``upper_bits`` is ``_float_bits(upper)``. One reduction instead of a
-    ``min`` and a ``max``: read as unsigned integers, the bit patterns of
-    non-negative floats are in the order of their values, a negative number
-    (and ``-0.0``) has its sign bit (2**63) set, and a NaN or an infinity lies
-    above every finite float. So the largest pattern is at most that of
-    ``upper`` (``0 <= upper < inf``) exactly when every value is. ``-0.0``
-    fails; callers that allow it check again, slowly.
-    """
-    return bool(values.view(np.uint64).max() <= upper_bits)
 
 
 def _last_write_wins(idx: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -285,12 +262,11 @@ class SumTree:
             vals = vals.reshape(1)
         if vals.shape != idx.shape:
             raise ValueError(f"values must have the shape of indices {idx.shape}, got {vals.shape}")
-        if vals.size and not _within(vals, _MAX_FINITE_BITS):  # finite, >= 0
-            if not np.all(np.isfinite(vals)):
-                raise ValueError("values (priorities) must be finite, got NaN or inf")
-            if not np.all(vals >= 0):
-                raise ValueError(f"values (priorities) must be >= 0, got {vals.min()}")
-            vals = vals + 0.0  # only -0.0 failed the quick check: store it as 0.0
+        if not np.all(np.isfinite(vals)):
+            raise ValueError("values (priorities) must be finite, got NaN or inf")
+        if not np.all(vals >= 0):
+            raise ValueError(f"values (priorities) must be >= 0, got {vals.min()}")
+        vals = vals + 0.0  # store -0.0 as 0.0
         self._update(idx, vals)
 
     def _update(self, idx: np.ndarray, vals: np.ndarray) -> None:
@@ -351,10 +327,8 @@ class SumTree:
         total = self.total
         if total <= 0.0:
             raise ValueError("cannot query an empty SumTree (every priority is 0)")
-        # The quick check fails on -0.0 too; the slow one lets it through (it is 0).
-        if q.size and not _within(q, _float_bits(total)):
-            if not (q.min() >= 0.0 and q.max() <= total):  # NaN fails too
-                raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
+        if q.size and not (q.min() >= 0.0 and q.max() <= total):  # NaN fails too
+            raise ValueError(f"prefix_sums must lie in [0, total = {total!r}]")
         return self._find(q)
 
     def _find(self, q: np.ndarray, ascending: bool = False) -> np.ndarray:

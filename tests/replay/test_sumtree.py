@@ -321,23 +321,24 @@ def test_sample_refuses_bad_arguments_and_an_empty_tree():
     assert tree.sample(4, rng).tolist() == [3, 3, 3, 3]
 
 
-def test_one_reduction_checks_of_indices_and_priorities():
-    # as_indices reads int64 as unsigned: negatives and huge unsigned values fail.
+def test_checks_of_indices_priorities_and_queries_at_their_edges():
+    # negatives and huge unsigned values are out of range
     for bad in ([-1], [np.iinfo(np.int64).min], np.array([2**63 + 5], dtype=np.uint64), [10]):
         with pytest.raises(ValueError, match=r"\[0, 10\)"):
             sumtree_module.as_indices(bad, "indices", 10)
     np.testing.assert_array_equal(sumtree_module.as_indices([0, 9], "indices", 10), [0, 9])
 
-    def within(values, upper):
-        return sumtree_module._within(np.array(values), sumtree_module._float_bits(upper))
-
     top = np.finfo(np.float64).max
-    assert within([0.0, 5e-324, 1.0, top], top)
-    for bad in (-5e-324, -1.0, -np.inf, np.inf, np.nan, -np.nan, -0.0):
-        assert not within([1.0, bad], top)
-    assert within([0.0, 2.5, 3.0], 3.0)
-    assert not within([0.0, np.nextafter(3.0, 4.0)], 3.0)
-    assert within([0.0], 0.0) and not within([5e-324], 0.0)
+    SumTree(4).update([0, 1, 2, 3], [0.0, 5e-324, 1.0, top])  # every finite value >= 0
+    for bad in (-5e-324, -1.0, -np.inf, np.inf, np.nan, -np.nan):
+        with pytest.raises(ValueError, match="priorities"):
+            SumTree(4).update([0, 1], [1.0, bad])
+    tree = SumTree(4)
+    tree.update([0, 1, 2], [0.0, 2.5, 0.5])  # total 3.0
+    tree.find([0.0, 2.5, 3.0])
+    for bad in (np.nextafter(3.0, 4.0), -5e-324, np.nan, np.inf):
+        with pytest.raises(ValueError, match="prefix_sums"):
+            tree.find([0.0, bad])
     tree = SumTree(4)
     tree.update([0, 1], [-0.0, 5e-324])  # -0.0 is stored as 0.0, a subnormal is kept
     assert tree.find([-0.0, 0.0, 5e-324]).tolist() == [1, 1, 1]  # -0.0 is the query 0
