@@ -118,9 +118,7 @@ class DuelingHead(Module):
         return self._forward(check_batch(h, self.n_features, self.dtype, "h"))
 
     def _forward(self, h: np.ndarray) -> np.ndarray:
-        # [V | A], shape (B, 1 + n), stored action-major (Fortran order): the max or
-        # mean over the actions then reads contiguous memory, about twice as fast.
-        out = np.asfortranarray(self.streams._forward(h))
+        out = self.streams._forward(h)  # [V | A], shape (B, 1 + n)
         v, a = out[:, 0], out[:, 1:]
         self.last_value, self.last_advantage = v, a
         return _dueling_aggregate(v, a, self.aggregation)
@@ -138,7 +136,7 @@ class DuelingHead(Module):
         if a is None:
             raise RuntimeError("call forward before backward")
         check_grad_out(grad_out, a.shape, a.dtype)
-        grad = np.empty((a.shape[0], 1 + self.n_actions), dtype=a.dtype, order="F")
+        grad = np.empty((a.shape[0], 1 + self.n_actions), dtype=a.dtype)
         grad_v, grad_a = grad[:, 0], grad[:, 1:]  # views: filling them fills grad
         np.sum(grad_out, axis=1, out=grad_v)  # dL/dV = S = sum_a G
         grad_a[...] = grad_out
