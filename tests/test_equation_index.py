@@ -104,8 +104,8 @@ def test_the_index_page_is_generated_with_one_row_per_equation(hooks):
             assert "**none**" not in row, row
 
 
-def test_used_in_follows_the_private_twin(rows):
-    # the agent calls equations._double_q_target, the Double DQN target minus its checks
+def test_used_in_follows_the_unchecked_twin(rows):
+    # the agent calls equations.core.double_q_target, the Double DQN target minus its checks
     assert "curiousq/agents/agent.py" in rows["4"]["users"]
     # and a file naming an attribute "forward_model" does not count as using eq. 19
     assert "curiousq/curiosity/icm.py" not in rows["19"]["users"]

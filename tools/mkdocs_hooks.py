@@ -3,7 +3,7 @@
 1. A page that contains the marker ``<!-- EQUATION_INDEX -->`` gets it replaced
    by a table: each paper equation, its restored form, the function that
    implements it, the library modules that call that function (or its
-   unchecked private twin), the tests that exercise it, the notebook cell that
+   unchecked twin in ``curiousq.equations.core``), the tests that exercise it, the notebook cell that
    builds it by hand and asserts it against the function, and the guide pages
    that teach it. The table is computed at every build, so it cannot drift
    from the code.
@@ -52,19 +52,24 @@ def _uses_equations(text: str) -> bool:
 
 
 def _equation_aliases(tree: ast.AST) -> tuple[set[str], dict[str, str]]:
-    """How a module refers to curiousq.equations: the names bound to the module
-    itself, and ``{local name: function name}`` for the functions it imports."""
+    """How a module refers to curiousq.equations (or its unchecked twin, curiousq.equations.core):
+    the names bound to either module, and ``{local name: function name}`` for the
+    functions it imports from them."""
+    packages = ("curiousq.equations", "curiousq.equations.core")
     modules, functions = set(), {}
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
-                if alias.name == "curiousq.equations":
-                    modules.add(alias.asname or "curiousq.equations")
+                if alias.name in packages:
+                    modules.add(alias.asname or alias.name)
         elif isinstance(node, ast.ImportFrom) and node.level == 0:
             for alias in node.names:
-                if node.module == "curiousq" and alias.name == "equations":
-                    modules.add(alias.asname or "equations")
-                elif node.module == "curiousq.equations":
+                if (node.module, alias.name) in (
+                    ("curiousq", "equations"),
+                    ("curiousq.equations", "core"),
+                ):
+                    modules.add(alias.asname or alias.name)
+                elif node.module in packages:
                     functions[alias.asname or alias.name] = alias.name
     return modules, functions
 
@@ -80,14 +85,6 @@ def _calls_equation(node: ast.AST, names: set[str], aliases: tuple[set[str], dic
         elif isinstance(sub, ast.Name) and functions.get(sub.id) in names:
             return True
     return False
-
-
-def _names(name: str) -> set[str]:
-    """``name`` and, when curiousq.equations has one, its unchecked private twin ``_name``
-    (the agent calls ``_double_q_target``: the public function minus its checks)."""
-    import curiousq.equations
-
-    return {name} | ({f"_{name}"} if hasattr(curiousq.equations, f"_{name}") else set())
 
 
 @functools.cache
@@ -112,11 +109,11 @@ def _python_sources(folder: str) -> list[tuple[Path, str, ast.AST, tuple[set[str
 
 
 def _mentions(name: str, folder: str) -> list[Path]:
-    """Files under ``folder`` that call the equation ``name`` or its private twin."""
+    """Files under ``folder`` that call the equation ``name`` (checked, or its ``core`` twin)."""
     return [
         path
         for path, _, tree, aliases in _python_sources(folder)
-        if _calls_equation(tree, _names(name), aliases)
+        if _calls_equation(tree, {name}, aliases)
     ]
 
 
@@ -286,7 +283,7 @@ def equation_index_rows() -> list[dict[str, object]]:
                 "users": [
                     p.relative_to(ROOT).as_posix()
                     for p in _mentions(name, "curiousq")
-                    if p.name != "equations.py"
+                    if p.parent.name != "equations"
                 ],
                 "tests": _tests_using(name, eq.number),
                 "notebooks": notebook_checks(name, eq.number),

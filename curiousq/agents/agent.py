@@ -31,13 +31,15 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from curiousq.agents.config import AgentConfig
 from curiousq.curiosity import ICM
-from curiousq.equations import _double_q_target, _max_q_target, count_bonus, total_reward
+from curiousq.equations import core, total_reward
+from curiousq.explore import CountBonus, epsilon_greedy
 from curiousq.nn import (
     Adam,
     DuelingNetwork,
@@ -48,9 +50,8 @@ from curiousq.nn import (
     mlp,
     state_dict,
 )
-from curiousq.nn.losses import _td_loss
 from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer
-from curiousq.replay.buffer import rng_state_array, set_rng_state
+from curiousq.rng import rng_state_array, set_rng_state
 from curiousq.validate import float_array, is_int
 
 
@@ -175,7 +176,7 @@ class Agent:
                 rng=icm_rng,
             )
         # Count bonus (eq. 18): visits by exact observation, and the bonus stored per slot.
-        self.visit_counts: dict[bytes, int] = {}
+        self.counter = CountBonus(cfg.count_bonus) if cfg.count_bonus is not None else None
         self.bonus = np.zeros(cfg.memory) if cfg.count_bonus is not None else None
         self.last_bonus = 0.0
 
@@ -234,9 +235,13 @@ class Agent:
             raise ValueError(
                 f"act takes one observation of shape ({self.obs_dim},), got {np.shape(obs)}"
             )
-        if explore and self.rng.random() < self.epsilon:
-            return int(self.rng.integers(self.n_actions))
-        return int(np.argmax(self.q_values(x)[0]))
+
+        def greedy() -> int:
+            return int(np.argmax(self.q_values(x)[0]))
+
+        if not explore:
+            return greedy()
+        return epsilon_greedy(greedy, self.n_actions, self.epsilon, self.rng)
 
     # ----------------------------------------------------------------- storing
     def observe(
@@ -286,11 +291,9 @@ class Agent:
             np.asarray(next_obs, dtype=self.dtype),
             bool(terminated),
         )
-        if self.bonus is not None:  # eq. 18 for the state reached, counting this visit
+        if self.counter is not None:  # eq. 18 for the state reached, counting this visit
             key = np.asarray(next_obs, dtype=self.dtype).tobytes()
-            n = self.visit_counts.get(key, 0) + 1
-            self.visit_counts[key] = n
-            self.bonus[slot] = self.last_bonus = count_bonus(n, self.config.count_bonus)
+            self.bonus[slot] = self.last_bonus = self.counter.visit(key)
         self.env_steps += 1
         cfg = self.config
         if len(self.replay) >= cfg.learning_starts and self.env_steps % cfg.train_every == 0:
@@ -318,7 +321,7 @@ class Agent:
         self.optimizer.step()  # 6
         if cfg.prioritized:
             # 7: the slots come from sample, and a finite loss means finite TD errors
-            self.replay._update_priorities(indices, td_error)
+            self.replay.update_priorities_unchecked(indices, td_error)
         self.learn_steps += 1
         if self.learn_steps % cfg.target_replace_iter == 0:
             hard_update(self.target, self.online)  # 9
@@ -358,8 +361,8 @@ class Agent:
         r_int: np.ndarray | float = 0.0
         icm_losses = None
         if self.icm is not None:
-            if learn:  # the replay checked the batch when it stored it
-                r_int, icm_losses = self.icm._reward_and_update(
+            if learn:
+                r_int, icm_losses = self.icm.reward_and_update(
                     batch.obs, batch.action, batch.next_obs
                 )
             else:
@@ -383,8 +386,8 @@ class Agent:
             # The online network's pass on s' comes before its pass on s (td_backward),
             # whose cache the backward pass needs.
             q_next_online = self.online.forward(next_obs)
-            return _double_q_target(reward, q_next_online, q_next_target, gamma, terminated)
-        return _max_q_target(reward, q_next_target, gamma, terminated)
+            return core.double_q_target(reward, q_next_online, q_next_target, gamma, terminated)
+        return core.max_q_target(reward, q_next_target, gamma, terminated)
 
     def td_backward(
         self,
@@ -409,13 +412,15 @@ class Agent:
         """
         q = self.online.forward(obs)
         rows = np.arange(q.shape[0])
-        loss, grad_sa, td_error = _td_loss(q[rows, actions], y, weights, self.config.huber)
+        q_sa = q[rows, actions]
+        loss = core.td_loss(q_sa, y, weights, self.config.huber, "mean")
+        td_error = q_sa - y
         if not math.isfinite(loss):  # a NaN or inf in R, in y or in Q(s, a) makes it non-finite
             raise NonFiniteError(
                 f"the TD loss is {loss!r}: a reward, a Q-value or the TD target is not finite"
             )
         grad = np.zeros_like(q)  # dL/dQ(s, a) is zero for the actions not taken
-        grad[rows, actions] = grad_sa
+        grad[rows, actions] = core.td_loss_grad(td_error, weights, self.config.huber)
         self.online.zero_grad()
         self.online.backward_params(grad)  # the input s is data: no dL/ds needed
         return loss, td_error, q
@@ -444,12 +449,12 @@ class Agent:
         if self.icm is not None:
             state.update({f"icm.{k}": v for k, v in self.icm.state_dict().items()})
         state.update({f"replay.{k}": v for k, v in self.replay.state_dict().items()})
-        if self.bonus is not None:
-            keys = list(self.visit_counts)
+        if self.counter is not None:
+            counts = self.counter.counts
             width = self.obs_dim * self.dtype.itemsize
             state["bonus"] = self.bonus.copy()
-            state["visit_keys"] = np.frombuffer(b"".join(keys), dtype=np.uint8).reshape(-1, width)
-            state["visit_counts"] = np.array([self.visit_counts[k] for k in keys], dtype=np.int64)
+            state["visit_keys"] = np.frombuffer(b"".join(counts), dtype=np.uint8).reshape(-1, width)
+            state["visit_counts"] = np.array(list(counts.values()), dtype=np.int64)
             state["last_bonus"] = np.array(self.last_bonus)
         state["rng"] = rng_state_array(self.rng)
         state["counters"] = np.array([self.env_steps, self.learn_steps, self.episode], np.int64)
@@ -490,11 +495,18 @@ class Agent:
             self.bonus[...] = state["bonus"]
             keys = np.asarray(state["visit_keys"])
             counts = np.asarray(state["visit_counts"])
-            self.visit_counts = {row.tobytes(): int(n) for row, n in zip(keys, counts, strict=True)}
+            self.counter.load_counts(
+                {row.tobytes(): int(n) for row, n in zip(keys, counts, strict=True)}
+            )
             self.last_bonus = float(state["last_bonus"])
         set_rng_state(self.rng, state["rng"])
         self.env_steps, self.learn_steps, self.episode = (int(v) for v in state["counters"])
         self.epsilon = float(state["epsilon"])
+
+    @property
+    def visit_counts(self) -> Mapping[bytes, int]:
+        """Visits of each observation (its bytes) for the count bonus; empty without one."""
+        return {} if self.counter is None else self.counter.counts
 
     def __repr__(self) -> str:
         cfg = self.config

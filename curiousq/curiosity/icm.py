@@ -21,23 +21,9 @@ nothing back-propagates from the Q network into the ICM or the other way
 round. The ICM is trained with its own Adam optimiser on the same replayed
 batches as the Q network (:meth:`ICM.update`).
 
-What the encoder learns from
-----------------------------
-With a learned encoder, the inverse loss always trains it (that is the point
-of the inverse model: features that keep what the agent's action controls).
-``train_encoder_with_forward`` decides whether the forward loss trains it as
-well. Off (the default, as in most ICM implementations), the forward loss
-moves the forward model only; on, its gradient also flows into
-:math:`\phi(s_t)` and :math:`\phi(s_{t+1})`, which lets the encoder shrink its
-features to make the forward loss small, so the curiosity reward fades faster.
-
-Why the curiosity reward fades on the paper's state
----------------------------------------------------
-With the identity feature map, :math:`\phi(s)` is the raw ``(x, y, angle)``
-(plus any sensing entries). A move changes ``x`` or ``y`` by one cell, a
-near-linear function of the action, which a 64-unit forward model fits in a
-few hundred episodes: from then on the curiosity reward is close to zero
-everywhere, visited or not (see ``docs/guide/curiosity.md``).
+The guide's curiosity page says what a learned encoder learns from (the
+``train_encoder_with_forward`` switch) and why the curiosity reward fades on
+the paper's raw state.
 """
 
 from __future__ import annotations
@@ -47,11 +33,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from curiousq import equations
+from curiousq.equations import core
 from curiousq.nn import Adam, Module, load_state_dict, mlp
-from curiousq.nn.losses import _cross_entropy_loss, _squared_error_grad
 from curiousq.nn.module import check_dtype
 from curiousq.rng import make_rng
-from curiousq.validate import check_nbytes, float_array
+from curiousq.validate import check_nbytes, finite_number, float_array, positive_int
 
 
 class ICMNetworks(Module):
@@ -72,12 +58,6 @@ class ICMNetworks(Module):
             children.insert(0, ("encoder", encoder))
         self.encoder, self.forward_model, self.inverse_model = encoder, forward_model, inverse_model
         self._own_children(children)
-
-
-def _positive_int(name: str, value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ValueError(f"{name} must be a positive int, got {value!r}")
-    return int(value)
 
 
 class ICM:
@@ -149,12 +129,12 @@ class ICM:
         seed: int | None = None,
         rng: np.random.Generator | None = None,
     ) -> None:
-        self.obs_dim = _positive_int("obs_dim", obs_dim)
-        self.n_actions = _positive_int("n_actions", n_actions)
-        self.hidden = _positive_int("hidden", hidden)
+        self.obs_dim = positive_int(obs_dim, "obs_dim")
+        self.n_actions = positive_int(n_actions, "n_actions")
+        self.hidden = positive_int(hidden, "hidden")
         self.dtype = check_dtype(dtype)
-        self.beta = equations._check_range("beta", beta, 0.0, 1.0)
-        self.eta = equations._check_range("eta", eta, 0.0, np.inf, hi_open=True)
+        self.beta = finite_number(beta, "beta", low=0.0, high=1.0)
+        self.eta = finite_number(eta, "eta", low=0.0)
         if not isinstance(train_encoder_with_forward, bool):
             raise TypeError(
                 f"train_encoder_with_forward must be a bool, got {train_encoder_with_forward!r}"
@@ -164,7 +144,7 @@ class ICM:
 
         encoder_net = None
         if encoder is not None:
-            widths = [_positive_int("encoder width", w) for w in encoder]
+            widths = [positive_int(w, "encoder width") for w in encoder]
             if not widths:
                 raise ValueError("encoder must list at least one width, or be None")
             encoder_net = mlp([self.obs_dim, *widths], rng=generator, dtype=self.dtype)
@@ -286,10 +266,13 @@ class ICM:
         nets, beta, f = self.networks, self.beta, self.feature_dim
         phi, phi2 = self._both_features(s, s2)
         pred = self._predict_next(phi, a)
-        per_sample = equations._forward_loss(pred, phi2, "none")  # eq. 25 for each transition
-        l_forward = equations._reduce(per_sample, "mean")
-        g_pred = _squared_error_grad(pred, phi2)
-        l_inverse, g_logits = _cross_entropy_loss(self._action_logits(phi, phi2), a)  # eq. 26
+        per_sample = core.forward_loss(pred, phi2, "none")  # eq. 25 for each transition
+        l_forward = core.reduce(per_sample, "mean")
+        g_pred = core.forward_loss_grad(pred, phi2)
+        logits = self._action_logits(phi, phi2)
+        log_probs = core.log_softmax(logits)
+        l_inverse = core.inverse_loss(log_probs, a, "mean")  # eq. 26
+        g_logits = core.inverse_loss_grad(log_probs, a).astype(logits.dtype, copy=False)
         if nets.encoder is None:  # nothing below the models to train: skip their input gradients
             nets.forward_model.backward_params(beta * g_pred)
             nets.inverse_model.backward_params((1.0 - beta) * g_logits)

@@ -15,7 +15,7 @@ agents use the same objects:
 
 from curiousq.explore.boltzmann import Boltzmann
 from curiousq.explore.counts import CountBonus
-from curiousq.explore.epsilon import EpsilonGreedy, epsilon_greedy_probabilities
+from curiousq.explore.epsilon import EpsilonGreedy, epsilon_greedy, epsilon_greedy_probabilities
 from curiousq.explore.schedules import (
     ConstantSchedule,
     LinearSchedule,
@@ -38,6 +38,7 @@ __all__ = [
     "Schedule",
     "StepSchedule",
     "Strategy",
+    "epsilon_greedy",
     "epsilon_greedy_probabilities",
     "paper_schedule",
     "progress",

@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from curiousq.equations import _check_range, boltzmann_probabilities
+from curiousq.equations import boltzmann_probabilities
 from curiousq.explore._common import check_q, check_rng, sample
 from curiousq.explore.schedules import Schedule, as_schedule
+from curiousq.validate import real_number
 
 
 def _check_tau(tau: float) -> float:
-    return _check_range("tau", tau, 0.0, np.inf)
+    return real_number(tau, "tau", low=0.0)
 
 
 class Boltzmann:

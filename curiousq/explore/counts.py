@@ -10,10 +10,12 @@ counted first, so the first visit of a state gives the largest bonus, 1.
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Mapping
+from types import MappingProxyType
 
-from curiousq.equations import _check_range, count_bonus
+from curiousq.equations import count_bonus
 from curiousq.explore._common import as_key
+from curiousq.validate import finite_number, positive_int
 
 
 class CountBonus:
@@ -49,11 +51,20 @@ class CountBonus:
         if kind not in ("inverse", "sqrt"):
             raise ValueError(f"kind must be 'inverse' or 'sqrt', got {kind!r}")
         self.kind = kind
-        self.scale = _check_range("scale", scale, 0.0, np.inf, hi_open=True)
+        self.scale = finite_number(scale, "scale", low=0.0)
         self._counts: dict[object, int] = {}
 
     def __repr__(self) -> str:
         return f"CountBonus(kind={self.kind!r}, scale={self.scale})"
+
+    @property
+    def counts(self) -> Mapping[object, int]:
+        """The visits so far, ``{key: N(key)}`` (a read-only view)."""
+        return MappingProxyType(self._counts)
+
+    def load_counts(self, counts: Mapping[object, int]) -> None:
+        """Replace every count by ``counts`` (e.g. from a checkpoint); each must be an int >= 1."""
+        self._counts = {as_key(k): positive_int(n, f"counts[{k!r}]") for k, n in counts.items()}
 
     def count(self, key: object) -> int:
         """How often ``key`` was visited so far."""

@@ -14,15 +14,40 @@ Here epsilon is the probability of a random action; the paper's Table 1 value
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from curiousq.equations import _check_range, argmax_ties
+from curiousq.equations import argmax_ties
 from curiousq.explore._common import check_q, check_rng
 from curiousq.explore.schedules import Schedule, as_schedule
+from curiousq.validate import finite_number
 
 
 def _check_epsilon(epsilon: float) -> float:
-    return _check_range("epsilon", epsilon, 0.0, 1.0)
+    return finite_number(epsilon, "epsilon", low=0.0, high=1.0)
+
+
+def epsilon_greedy(
+    greedy_action: Callable[[], int], n_actions: int, epsilon: float, rng: np.random.Generator
+) -> int:
+    """One epsilon-greedy choice: a uniform random action with probability ``epsilon``.
+
+    Otherwise ``greedy_action()``. The coin is drawn first, and then (when it
+    says explore) the random action, so the greedy action, a network's
+    forward pass for a deep agent, is computed only when it is taken. The
+    random action may be the greedy one: the probabilities are those of
+    :func:`epsilon_greedy_probabilities`.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> epsilon_greedy(lambda: 2, 4, 0.0, rng)
+    2
+    """
+    if rng.random() < epsilon:
+        return int(rng.integers(n_actions))
+    return greedy_action()
 
 
 def epsilon_greedy_probabilities(q_values: np.ndarray, epsilon: float) -> np.ndarray:
@@ -99,9 +124,7 @@ class EpsilonGreedy:
         q = check_q(q_values)
         n_actions = q.shape[-1]
         if q.ndim == 1:
-            if rng.random() < self.epsilon:
-                return int(rng.integers(n_actions))  # explore: any action, the greedy one too
-            return int(argmax_ties(q, rng))
+            return epsilon_greedy(lambda: int(argmax_ties(q, rng)), n_actions, self.epsilon, rng)
         # a batch: one coin per row
         explore = rng.random(q.shape[0]) < self.epsilon
         action = np.where(explore, rng.integers(n_actions, size=q.shape[0]), argmax_ties(q, rng))

@@ -20,13 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from curiousq.equations import _check_range
+from curiousq.validate import real_number
 
 Schedule = Callable[[int, int], float]
 
 
-def _check_value(name: str, value: float, hi: float = np.inf) -> float:
-    return _check_range(name, value, 0.0, hi)
+def _check_value(name: str, value: float, hi: float | None = None) -> float:
+    return real_number(value, name, low=0.0, high=hi)
 
 
 def progress(episode: int, total: int) -> float:

@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from curiousq.equations import _check_range, argmax_ties, ucb_select, ucb_uncertainty
+from curiousq.equations import argmax_ties, ucb_select, ucb_uncertainty
 from curiousq.explore._common import as_key, check_q, check_rng
+from curiousq.validate import finite_number
 
 
 class UCB:
@@ -56,7 +57,7 @@ class UCB:
         if n_actions < 1:
             raise ValueError(f"n_actions must be >= 1 (a non-empty action set), got {n_actions}")
         self.n_actions = int(n_actions)
-        self.c = _check_range("c", c, 0.0, np.inf, hi_open=True)
+        self.c = finite_number(c, "c", low=0.0)
         self.untried_first = bool(untried_first)
         self._counts: dict[object, np.ndarray] = {}
 

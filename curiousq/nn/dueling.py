@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from curiousq.equations import _dueling_aggregate
+from curiousq.equations import core
 from curiousq.nn.layers import Linear
 from curiousq.nn.module import Module, check_batch, check_grad_out
 from curiousq.nn.sequential import Sequential, mlp
@@ -121,7 +121,7 @@ class DuelingHead(Module):
         out = self.streams._forward(h)  # [V | A], shape (B, 1 + n)
         v, a = out[:, 0], out[:, 1:]
         self.last_value, self.last_advantage = v, a
-        return _dueling_aggregate(v, a, self.aggregation)
+        return core.dueling_aggregate(v, a, self.aggregation)
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
         """``dL/dh`` from ``G = dL/dQ``; adds the heads' gradients."""

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from curiousq import equations
+from curiousq.equations import core
 from curiousq.nn.module import FLOAT_DTYPES
 
 
@@ -104,29 +105,15 @@ def td_loss(
     else:
         raise ValueError(f"q must have shape (B,) or (B, n_actions), got {q.shape}")
     y = _float_array(y, "y")
-    equations.td_loss(q_sa, y, weights=weights, huber_delta=huber_delta)  # checks the rest
-    loss, grad_sa, _ = _td_loss(q_sa, y, weights, huber_delta)
+    loss = equations.td_loss(q_sa, y, weights=weights, huber_delta=huber_delta)  # checks the rest
+    grad_sa = core.td_loss_grad(
+        q_sa - y, None if weights is None else np.asarray(weights), huber_delta
+    )
     if q.ndim == 1:
         return loss, grad_sa.astype(q.dtype, copy=False)
     grad = np.zeros_like(q)
     grad[np.arange(q.shape[0]), actions] = grad_sa
     return loss, grad
-
-
-def _td_loss(
-    q_sa: np.ndarray, y: np.ndarray, weights: np.ndarray | None, huber_delta: float | None
-) -> tuple[float, np.ndarray, np.ndarray]:
-    """:func:`td_loss` of checked ``Q(s_i, a_i)`` (B,): ``(loss, dL/dq_sa, td_error)``.
-
-    ``td_error = q_sa - y`` (unclipped), which prioritized replay takes as its priority.
-    """
-    loss = equations._td_loss(q_sa, y, weights, huber_delta, "mean")
-    td_error = q_sa - y
-    # dL/dq_i = w_i e_i / B, e_i the (Huber-clipped) TD error
-    grad_sa = td_error if huber_delta is None else np.clip(td_error, -huber_delta, huber_delta)
-    if weights is not None:
-        grad_sa = grad_sa * weights
-    return loss, grad_sa / q_sa.shape[0], td_error
 
 
 def squared_error_loss(pred: np.ndarray, target: np.ndarray) -> tuple[float, np.ndarray]:
@@ -158,12 +145,7 @@ def squared_error_loss(pred: np.ndarray, target: np.ndarray) -> tuple[float, np.
     if pred.ndim != 2:
         raise ValueError(f"pred must have shape (B, d), got {pred.shape}")
     loss = equations.forward_loss(pred, target)  # checks the shapes
-    return loss, _squared_error_grad(pred, target)
-
-
-def _squared_error_grad(pred: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """The gradient of :func:`squared_error_loss`, ``(pred - target) / B``, unchecked."""
-    return ((pred - target) / pred.shape[0]).astype(pred.dtype, copy=False)
+    return loss, core.forward_loss_grad(pred, target)
 
 
 def cross_entropy_loss(logits: np.ndarray, actions: np.ndarray) -> tuple[float, np.ndarray]:
@@ -193,15 +175,7 @@ def cross_entropy_loss(logits: np.ndarray, actions: np.ndarray) -> tuple[float, 
     logits = _float_array(logits, "logits")
     if logits.ndim != 2:
         raise ValueError(f"logits must have shape (B, n_actions), got {logits.shape}")
-    return _cross_entropy_loss(logits, _actions(actions, logits.shape[0], logits.shape[1]))
-
-
-def _cross_entropy_loss(logits: np.ndarray, actions: np.ndarray) -> tuple[float, np.ndarray]:
-    """:func:`cross_entropy_loss` of checked logits (B, n) and actions (B,) in range."""
-    batch = logits.shape[0]
-    log_probs = equations._log_softmax(logits)
-    loss = equations._inverse_loss(log_probs, actions, "mean")
-    grad = np.exp(log_probs)
-    grad[np.arange(batch), actions] -= 1.0
-    grad /= batch
-    return loss, grad.astype(logits.dtype, copy=False)
+    actions = _actions(actions, logits.shape[0], logits.shape[1])
+    log_probs = core.log_softmax(logits)
+    loss = core.inverse_loss(log_probs, actions, "mean")
+    return loss, core.inverse_loss_grad(log_probs, actions).astype(logits.dtype, copy=False)

@@ -19,7 +19,10 @@ Conventions
 - Losses reduce over the batch by ``reduction="mean"`` (default), ``"sum"`` or
   ``"none"`` (per-sample values); over features they always *sum*.
 
-Only NumPy is imported here.
+The checks live here; the arithmetic of the equations the learning step calls
+on every batch lives in :mod:`curiousq.equations.core`, without checks, for
+code that has checked its arrays already. Only NumPy and
+:mod:`curiousq.validate` are imported.
 """
 
 from __future__ import annotations
@@ -29,36 +32,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from curiousq.equations import core
+from curiousq.validate import finite_number, real_number
+
 ArrayLike = np.ndarray | float | int
 
 # ----------------------------------------------------------------------------
-# validation helpers (shared by all equations)
+# shape checks (shared by the equations below)
 # ----------------------------------------------------------------------------
-
-
-def _check_range(
-    name: str, value: float, lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False
-) -> float:
-    if type(value) is not float and (  # a plain float, the common case, skips the isinstance
-        isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating)
-    ):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    v = float(value)
-    below = v <= lo if lo_open else v < lo
-    above = v >= hi if hi_open else v > hi
-    if v != v or below or above:  # v != v: NaN
-        left = "(" if lo_open else "["
-        right = ")" if hi_open else "]"
-        raise ValueError(f"{name} must be in {left}{lo}, {hi}{right}, got {value!r}")
-    return v
-
-
-def _check_alpha(alpha: float) -> float:
-    return _check_range("alpha", alpha, 0.0, 1.0, lo_open=True)
-
-
-def _check_gamma(gamma: float) -> float:
-    return _check_range("gamma", gamma, 0.0, 1.0)
 
 
 def _actions_last(name: str, values: np.ndarray) -> np.ndarray:
@@ -108,17 +89,6 @@ def _updated(q_sa: ArrayLike, alpha: float, target: np.ndarray | float) -> np.nd
         )
     new = q_sa + alpha * (target - q_sa)
     return float(new) if np.ndim(new) == 0 else new
-
-
-def _reduce(values: np.ndarray, reduction: str) -> np.ndarray | float:
-    # sum() / size: np.mean's generic machinery is slow on small batches
-    if reduction == "mean":
-        return float(values.sum() / values.size)
-    if reduction == "sum":
-        return float(values.sum())
-    if reduction == "none":
-        return values
-    raise ValueError(f"reduction must be 'mean', 'sum' or 'none', got {reduction!r}")
 
 
 def argmax_ties(values: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray | int:
@@ -190,7 +160,10 @@ def q_learning_update(
     >>> q_learning_update(0.0, 1.0, np.array([0.0, 2.0]), alpha=0.5, gamma=0.9)
     1.4
     """
-    alpha, gamma = _check_alpha(alpha), _check_gamma(gamma)
+    alpha, gamma = (
+        finite_number(alpha, "alpha", low=0.0, high=1.0, low_open=True),
+        finite_number(gamma, "gamma", low=0.0, high=1.0),
+    )
     q_next = _actions_last("q_next", q_next)
     target = max_q_target(reward, q_next, gamma, terminated)
     return _updated(q_sa, alpha, target)
@@ -230,7 +203,10 @@ def double_q_update(
     >>> double_q_update(0.0, 1.0, np.array([0.0, 2.0]), np.array([5.0, 1.0]), 0.5, 0.9)
     0.95
     """
-    alpha, gamma = _check_alpha(alpha), _check_gamma(gamma)
+    alpha, gamma = (
+        finite_number(alpha, "alpha", low=0.0, high=1.0, low_open=True),
+        finite_number(gamma, "gamma", low=0.0, high=1.0),
+    )
     target = double_q_target(reward, qa_next, qb_next, gamma, terminated)
     return _updated(qa_sa, alpha, target)
 
@@ -267,19 +243,12 @@ def max_q_target(
     ...              np.array([False, True]))
     array([2., 1.])
     """
-    gamma = _check_gamma(gamma)
+    gamma = finite_number(gamma, "gamma", low=0.0, high=1.0)
     q_target_next = _actions_last("q_target_next", q_target_next)
     batch_shape = q_target_next.shape[:-1]
     done = _mask(terminated, _batch_shape("reward", np.shape(reward), "q_target_next", batch_shape))
-    y = _max_q_target(np.asarray(reward), q_target_next, gamma, done)
+    y = core.max_q_target(np.asarray(reward), q_target_next, gamma, done)
     return float(y) if np.ndim(y) == 0 else y
-
-
-def _max_q_target(
-    reward: np.ndarray, q_target_next: np.ndarray, gamma: float, done: np.ndarray
-) -> np.ndarray:
-    """:func:`max_q_target` without the checks: as :func:`_double_q_target`."""
-    return reward + gamma * np.where(done, 0.0, q_target_next.max(axis=-1))
 
 
 def double_q_target(
@@ -311,7 +280,7 @@ def double_q_target(
     >>> double_q_target(1.0, np.array([0.0, 2.0]), np.array([5.0, 1.0]), 0.5)
     1.5
     """
-    gamma = _check_gamma(gamma)
+    gamma = finite_number(gamma, "gamma", low=0.0, high=1.0)
     q_online_next = _actions_last("q_online_next", q_online_next)
     q_target_next = _actions_last("q_target_next", q_target_next)
     if q_online_next.shape != q_target_next.shape:
@@ -321,25 +290,8 @@ def double_q_target(
         )
     batch_shape = q_online_next.shape[:-1]
     done = _mask(terminated, _batch_shape("reward", np.shape(reward), "q_online_next", batch_shape))
-    y = _double_q_target(np.asarray(reward), q_online_next, q_target_next, gamma, done)
+    y = core.double_q_target(np.asarray(reward), q_online_next, q_target_next, gamma, done)
     return float(y) if np.ndim(y) == 0 else y
-
-
-def _double_q_target(
-    reward: np.ndarray,
-    q_online_next: np.ndarray,
-    q_target_next: np.ndarray,
-    gamma: float,
-    done: np.ndarray,
-) -> np.ndarray:
-    """:func:`double_q_target` without the checks (the agent's hot path): float arrays
-    ``(..., n_actions)``, ``done`` a bool array of the batch shape."""
-    a_star = np.argmax(q_online_next, axis=-1)
-    if q_target_next.ndim == 2:  # the usual (B, n_actions) batch: plain fancy indexing
-        evaluated = q_target_next[np.arange(a_star.size), a_star]
-    else:
-        evaluated = np.take_along_axis(q_target_next, a_star[..., None], axis=-1)[..., 0]
-    return reward + gamma * np.where(done, 0.0, evaluated)
 
 
 # ----------------------------------------------------------------------------
@@ -498,13 +450,7 @@ def dueling_aggregate(v: np.ndarray, a: np.ndarray, how: str = "max") -> np.ndar
         raise ValueError(f"v of shape {v.shape} does not match a of shape {a.shape}")
     if how not in ("max", "mean"):
         raise ValueError(f"how must be 'max' or 'mean', got {how!r}")
-    return _dueling_aggregate(v, a, how)
-
-
-def _dueling_aggregate(v: np.ndarray, a: np.ndarray, how: str) -> np.ndarray:
-    """:func:`dueling_aggregate` without the checks: ``v`` of shape ``a.shape[:-1]``."""
-    baseline = a.max(axis=-1, keepdims=True) if how == "max" else a.mean(axis=-1, keepdims=True)
-    return v[..., None] + a - baseline
+    return core.dueling_aggregate(v, a, how)
 
 
 # ----------------------------------------------------------------------------
@@ -535,7 +481,7 @@ def boltzmann_probabilities(mu: np.ndarray, tau: float) -> np.ndarray:
     >>> boltzmann_probabilities(np.array([0.0, np.log(3.0)]), 1.0)
     array([0.25, 0.75])
     """
-    tau = _check_range("tau", tau, 0.0, np.inf)
+    tau = real_number(tau, "tau", low=0.0)
     mu = _actions_last("mu", mu).astype(np.float64)
     if not np.all(np.isfinite(mu)):
         raise ValueError("mu must be finite")
@@ -655,7 +601,7 @@ def ucb_select(
     >>> ucb_select(np.array([1.0, 0.9]), np.array([10, 0]), t=100)
     1
     """
-    c = _check_range("c", c, 0.0, np.inf, hi_open=True)
+    c = finite_number(c, "c", low=0.0)
     q = _actions_last("q", q)
     counts = np.asarray(counts)
     if counts.shape != q.shape:
@@ -784,7 +730,7 @@ def inverse_model(
     )
     if logits.ndim != 2 or logits.shape[0] != phi.shape[0]:
         raise ValueError(f"g must return (B={phi.shape[0]}, n_actions), got {logits.shape}")
-    return np.exp(_log_softmax(logits))
+    return np.exp(core.log_softmax(logits))
 
 
 # ----------------------------------------------------------------------------
@@ -804,8 +750,8 @@ def total_reward(
     >>> total_reward(500.0, 1.0)
     200.6
     """
-    e_scale = _check_range("e_scale", e_scale, 0.0, np.inf)
-    i_scale = _check_range("i_scale", i_scale, 0.0, np.inf)
+    e_scale = finite_number(e_scale, "e_scale", low=0.0)
+    i_scale = finite_number(i_scale, "i_scale", low=0.0)
     r = e_scale * np.asarray(r_e, dtype=np.float64) + i_scale * np.asarray(r_i, dtype=np.float64)
     return float(r) if np.ndim(r) == 0 else r
 
@@ -833,7 +779,7 @@ def curiosity_reward(
     >>> curiosity_reward(np.array([[1.0, 2.0]]), np.array([[0.0, 0.0]]), eta=2.0)
     array([5.])
     """
-    eta = _check_range("eta", eta, 0.0, np.inf)
+    eta = finite_number(eta, "eta", low=0.0)
     return eta * forward_loss(phi_next_hat, phi_next, reduction="none")
 
 
@@ -881,33 +827,13 @@ def td_loss(
     y = np.asarray(y)
     _same_shape("q", q, "y", y)
     if huber_delta is not None:
-        huber_delta = _check_range("huber_delta", huber_delta, 0.0, np.inf, lo_open=True)
+        huber_delta = finite_number(huber_delta, "huber_delta", low=0.0, low_open=True)
     if weights is not None:
         weights = np.asarray(weights)
         _same_shape("weights", weights, "q", q)
         if not (weights.min(initial=0.0) >= 0 and np.isfinite(weights).all()):
             raise ValueError("weights must be finite and >= 0")
-    return _td_loss(q, y, weights, huber_delta, reduction)
-
-
-def _td_loss(
-    q: np.ndarray,
-    y: np.ndarray,
-    weights: np.ndarray | None,
-    huber_delta: float | None,
-    reduction: str,
-) -> np.ndarray | float:
-    """:func:`td_loss` without the checks: arrays of one shape, weights finite and >= 0."""
-    err = q - y
-    if huber_delta is None:
-        per = 0.5 * err**2
-    else:
-        abs_err = np.abs(err)
-        d = huber_delta
-        per = np.where(abs_err <= d, 0.5 * err**2, d * (abs_err - 0.5 * d))
-    if weights is not None:
-        per = weights * per
-    return _reduce(per, reduction)
+    return core.td_loss(q, y, weights, huber_delta, reduction)
 
 
 def forward_loss(
@@ -934,25 +860,12 @@ def forward_loss(
     _same_shape("pred", pred, "target", target)
     if pred.ndim == 0:
         raise ValueError("pred must have a feature axis")
-    return _forward_loss(pred, target, reduction)
-
-
-def _forward_loss(pred: np.ndarray, target: np.ndarray, reduction: str) -> np.ndarray | float:
-    """:func:`forward_loss` without the checks: arrays of one shape ``(..., d)``."""
-    diff = pred - target
-    per = 0.5 * np.sum(diff * diff, axis=-1)
-    return _reduce(per, reduction)
+    return core.forward_loss(pred, target, reduction)
 
 
 def log_softmax(logits: np.ndarray) -> np.ndarray:
     """Stable log-softmax over the last axis (log-sum-exp with the max subtracted)."""
-    return _log_softmax(_actions_last("logits", logits))
-
-
-def _log_softmax(logits: np.ndarray) -> np.ndarray:
-    """:func:`log_softmax` of a float array, without the checks."""
-    z = logits - logits.max(axis=-1, keepdims=True)
-    return z - np.log(np.sum(np.exp(z), axis=-1, keepdims=True))
+    return core.log_softmax(_actions_last("logits", logits))
 
 
 def inverse_loss(
@@ -991,12 +904,7 @@ def inverse_loss(
         )
     if actions.size and (actions.min() < 0 or actions.max() >= logits.shape[1]):
         raise ValueError(f"actions must be in [0, {logits.shape[1]}), got {actions}")
-    return _inverse_loss(_log_softmax(logits), actions, reduction)
-
-
-def _inverse_loss(log_probs: np.ndarray, actions: np.ndarray, reduction: str) -> np.ndarray | float:
-    """:func:`inverse_loss` from the log-softmax ``(B, n)`` and valid actions ``(B,)``."""
-    return _reduce(-log_probs[np.arange(actions.shape[0]), actions], reduction)
+    return core.inverse_loss(core.log_softmax(logits), actions, reduction)
 
 
 def icm_loss(l_inverse: ArrayLike, l_forward: ArrayLike, beta: float = 0.8) -> np.ndarray | float:
@@ -1010,7 +918,7 @@ def icm_loss(l_inverse: ArrayLike, l_forward: ArrayLike, beta: float = 0.8) -> n
     >>> icm_loss(1.0, 2.0, beta=0.8)
     1.8
     """
-    beta = _check_range("beta", beta, 0.0, 1.0)
+    beta = finite_number(beta, "beta", low=0.0, high=1.0)
     loss = (1.0 - beta) * np.asarray(l_inverse, dtype=np.float64) + beta * np.asarray(
         l_forward, dtype=np.float64
     )
