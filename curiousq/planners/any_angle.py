@@ -42,7 +42,7 @@ import numpy as np
 
 from curiousq.envs import GridMap, path_length
 from curiousq.planners.geometry import line_of_sight_many
-from curiousq.planners.grid_search import SearchResult, _check_endpoints, astar
+from curiousq.planners.grid_search import SearchResult, astar, check_endpoints
 from curiousq.planners.smoothing import smooth
 
 
@@ -105,7 +105,7 @@ def any_angle_shortest(grid_map: GridMap) -> SearchResult:
     >>> round(r.length, 4)  # 2 * sqrt(0.5**2 + 1.5**2)
     3.1623
     """
-    start, goal = _check_endpoints(grid_map, None, None)
+    start, goal = check_endpoints(grid_map)
     obstacles = grid_map.obstacles
     # An upper bound: the smoothed 8-connected A* path is a valid polyline. No
     # node whose f = g + h exceeds it can be on a shortest path. (If A* finds

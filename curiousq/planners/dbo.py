@@ -72,11 +72,11 @@ from tqdm.auto import trange
 from curiousq.planners.minimize import (
     CostFunction,
     OptimResult,
-    check_fraction,
     evaluate,
     initial_population,
     problem,
 )
+from curiousq.validate import finite_number
 
 
 def _area(centre: np.ndarray, r: float, lower: np.ndarray, upper: np.ndarray):
@@ -166,11 +166,11 @@ def dbo(
     f, lower, upper, n, iterations, rng = problem(f, lower, upper, dim, pop_size, iterations, seed)
     if n < 4:
         raise ValueError(f"pop_size must be at least 4 for DBO (one beetle per role), got {n}")
-    k = check_fraction(k, "k", 0.0, 0.2)
-    b = check_fraction(b, "b")
-    s = check_fraction(s, "s", 0.0, 10.0)
-    deviation = check_fraction(deviation, "deviation")
-    dance = check_fraction(dance, "dance")
+    k = finite_number(k, "k", low=0.0, high=0.2)
+    b = finite_number(b, "b", low=0.0, high=1.0)
+    s = finite_number(s, "s", low=0.0, high=10.0)
+    deviation = finite_number(deviation, "deviation", low=0.0, high=1.0)
+    dance = finite_number(dance, "dance", low=0.0, high=1.0)
     n_roll, n_brood, n_small, _ = role_sizes(n)
     roll = slice(0, n_roll)
     brood = slice(n_roll, n_roll + n_brood)

@@ -1,28 +1,42 @@
 """Shortest paths on the grid: A*, Dijkstra and breadth-first search.
 
-All three search the graph of :mod:`curiousq.envs.moves`: 4-connected moves
-cost 1; with 8-connectivity diagonal moves cost sqrt 2 and obey the corner rule
-(a diagonal move needs both orthogonal cells it passes between free, so it
-never cuts an obstacle's corner or squeezes between two diagonal obstacles).
-A* and Dijkstra return a shortest path for that motion model; no planner that
-moves in the same model can be shorter.
+The graph is the grid of a :class:`curiousq.envs.GridMap`: a node per free cell
+``(row, col)``, an edge per legal move of :mod:`curiousq.envs.moves`. An
+orthogonal move (N, E, S, W) costs 1. With 8-connectivity a diagonal move
+costs sqrt 2 and obeys the corner rule: from ``(r, c)`` to ``(r + dr, c + dc)``
+both cells it passes between, ``(r + dr, c)`` and ``(r, c + dc)``, must be
+free, so it never cuts an obstacle's corner.
 
-How the search is organised
----------------------------
-Cells are numbered ``row * cols + col``. Before the search, the legal moves of
-every cell are computed at once with NumPy (:func:`legal_moves`, tested cell by
-cell against :func:`curiousq.envs.can_move`), and the heuristic of every cell
-too; the loop itself then touches only Python lists. That is what makes it
-faster than a generic graph library (``benchmarks/bench_planners.py``).
+A* expands cells in order of
 
-Tie-breaking (deterministic): the open list is a binary heap ordered by
-``(f, h, index)`` with ``f = g + h``: among equal ``f`` the node nearer the
-goal first, then the smaller cell index ``row * cols + col``. Breadth-first
-search visits neighbours in action order N, E, S, W, NE, SE, SW, NW.
+    f(n) = g(n) + h(n),
 
-Unreachable goal: the search stops when the open list is empty and returns a
-result with ``found=False``, an empty path and ``length = inf``; it never
-loops. A start or goal on an obstacle raises ``ValueError``.
+``g`` the cost of the best path found so far from the start and ``h`` an
+admissible, consistent estimate of the cost to the goal. Dijkstra is A* with
+``h = 0``; breadth-first search counts moves instead of length. A* and
+Dijkstra return a shortest path of the motion model: no planner that moves in
+the same model can be shorter.
+
+The search::
+
+    open set  = priority queue of (f, h, cell), holding the start
+    while the open set is not empty:
+        pop the entry of smallest (f, h, cell)
+        skip it if the cell is closed already; else close it
+        if the cell is the goal: follow came_from back to the start
+        for each neighbour (a legal move):
+            if g[cell] + cost < g[neighbour]:
+                g[neighbour] = g[cell] + cost, came_from[neighbour] = cell
+                push (g[neighbour] + h(neighbour), h(neighbour), neighbour)
+
+Ties are broken deterministically: among equal ``f`` the cell nearer the goal
+(smaller ``h``) first, then the smaller ``(row, col)``. Neighbours come in
+action order N, E, S, W, NE, SE, SW, NW.
+
+Shapes: ``SearchResult.path`` is a list of ``(row, col)``,
+``SearchResult.order`` an int array of shape ``(expanded, 2)``. An unreachable
+goal ends the search when the open set is empty (``found=False``, empty path,
+``length = inf``); a start or goal on an obstacle raises ``ValueError``.
 """
 
 from __future__ import annotations
@@ -35,10 +49,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from curiousq.envs import GridMap, move_cost, moves, path_length
-from curiousq.validate import is_int
+from curiousq.envs import Cell, GridMap, moves, path_length
+from curiousq.envs.moves import SQRT2
+from curiousq.validate import is_int, one_of
 
-_HEURISTICS = ("auto", "zero", "manhattan", "octile", "euclidean")
+HEURISTICS = ("auto", "zero", "manhattan", "octile", "euclidean")
 
 
 @dataclass(frozen=True)
@@ -108,22 +123,28 @@ def legal_moves(obstacles: np.ndarray, connectivity: int = 4) -> np.ndarray:
     return np.stack(table)
 
 
-def _heuristic_array(shape: tuple[int, int], goal: tuple[int, int], kind: str) -> np.ndarray:
-    """Heuristic of every cell to ``goal``: an admissible, consistent lower bound."""
-    r, c = np.indices(shape)
-    dr, dc = np.abs(r - goal[0]).astype(float), np.abs(c - goal[1]).astype(float)
-    if kind == "zero":
-        return np.zeros(shape)
-    if kind == "manhattan":
-        return dr + dc
-    if kind == "octile":  # diagonal steps first, then straight
-        return np.maximum(dr, dc) + (math.sqrt(2.0) - 1.0) * np.minimum(dr, dc)
-    return np.hypot(dr, dc)
+def check_endpoints(
+    grid_map: GridMap, start: Sequence[int] | None = None, goal: Sequence[int] | None = None
+) -> tuple[Cell, Cell]:
+    """The start and goal of a search: the map's own, or the cells given instead.
 
+    Every planner that takes ``start=`` and ``goal=`` checks them here.
 
-def _check_endpoints(
-    grid_map: GridMap, start: Sequence[int] | None, goal: Sequence[int] | None
-) -> tuple[tuple[int, int], tuple[int, int]]:
+    Raises
+    ------
+    TypeError
+        ``grid_map`` is not a GridMap, or a cell is not a pair of ints (floats
+        and bools refused).
+    ValueError
+        A cell is off the map or on an obstacle.
+
+    Examples
+    --------
+    >>> from curiousq.envs import GridMap
+    >>> m = GridMap.from_text("S.\\n#G\\n")
+    >>> check_endpoints(m), check_endpoints(m, goal=(0, 1))
+    (((0, 0), (1, 1)), ((0, 0), (0, 1)))
+    """
     if not isinstance(grid_map, GridMap):
         raise TypeError(f"grid_map must be a GridMap, got {type(grid_map).__name__}")
     cells = []
@@ -144,67 +165,80 @@ def _check_endpoints(
     return cells[0], cells[1]
 
 
-def _search(
-    obstacles: np.ndarray,
-    start: tuple[int, int],
-    goal: tuple[int, int],
-    connectivity: int,
-    heuristic: str,
-    method: str,
-) -> SearchResult:
-    """A* on flat cell indices (Dijkstra when ``heuristic == "zero"``); start and goal free."""
-    rows, cols = obstacles.shape
-    s, t = start[0] * cols + start[1], goal[0] * cols + goal[1]
-    # One (offset, cost, ok) per move; ok[u] (a bytes object: fast to index)
-    # says whether the move is legal from cell u.
-    table = legal_moves(obstacles, connectivity).reshape(-1, rows * cols)
-    steps = [
-        (dr * cols + dc, move_cost((dr, dc)), ok.tobytes())
-        for (dr, dc), ok in zip(moves(connectivity), table, strict=True)
-    ]
-    h = _heuristic_array(obstacles.shape, goal, heuristic).ravel().tolist()
-    g = [math.inf] * (rows * cols)
-    parent = [-1] * (rows * cols)
-    closed = bytearray(rows * cols)
-    g[s] = 0.0
-    heap = [(h[s], h[s], s)]  # (f, h, cell): ties go to the smaller h, then cell index
-    order = []
-    pop, push = heapq.heappop, heapq.heappush
-    while heap:
-        _, _, u = pop(heap)
-        if closed[u]:  # a stale entry: u was reached more cheaply before
-            continue
-        closed[u] = 1
-        order.append(u)
-        if u == t:
-            break
-        gu = g[u]
-        for offset, cost, ok in steps:
-            if ok[u]:
-                v = u + offset
-                gv = gu + cost
-                # With a consistent heuristic a closed cell already has its
-                # optimal g, so this test also keeps closed cells closed.
-                if gv < g[v]:
-                    g[v] = gv
-                    parent[v] = u
-                    hv = h[v]
-                    push(heap, (gv + hv, hv, v))
-    return _result(order, parent, s, t, cols, closed[t] == 1, method)
+def heuristic_distance(cell: Cell, goal: Cell, kind: str) -> float:
+    """The estimate ``h`` of the cost from ``cell`` to ``goal``: a lower bound.
+
+    With ``dr = |row - goal row|`` and ``dc = |col - goal col|``: ``"manhattan"``
+    ``dr + dc`` and ``"octile"`` ``max(dr, dc) + (sqrt 2 - 1) min(dr, dc)`` are
+    the obstacle-free distances of the 4- and the 8-connected model,
+    ``"euclidean"`` is the straight line ``hypot(dr, dc)``, ``"zero"`` is 0.
+
+    Examples
+    --------
+    >>> heuristic_distance((0, 0), (3, 4), "manhattan")
+    7.0
+    >>> round(heuristic_distance((0, 0), (3, 4), "octile"), 4)  # 3 diagonal steps, 1 straight
+    5.2426
+    """
+    dr, dc = abs(cell[0] - goal[0]), abs(cell[1] - goal[1])
+    if kind == "zero":
+        return 0.0
+    if kind == "manhattan":
+        return float(dr + dc)
+    if kind == "octile":
+        return max(dr, dc) + (SQRT2 - 1.0) * min(dr, dc)
+    # NumPy's hypot, not math.hypot: the two differ in the last bit for some
+    # (dr, dc), and results computed with this one are stored.
+    return float(np.hypot(dr, dc))
 
 
-def _result(
-    order: list[int], parent: list[int], s: int, t: int, cols: int, found: bool, method: str
-) -> SearchResult:
-    order_cells = np.array(order, dtype=np.int64)
-    order_cells = np.stack([order_cells // cols, order_cells % cols], axis=1)
-    if not found:
+def grid_neighbours(
+    free: list[list[bool]], cell: Cell, connectivity: int
+) -> list[tuple[Cell, float]]:
+    """The cells one legal move from ``cell``, with the moves' costs, in action order.
+
+    ``free[r][c]`` is True for a free cell: ``(~obstacles).tolist()`` (a list
+    of lists is faster to index than an array). The rule is that of
+    :func:`curiousq.envs.can_move`: the target is on the map and free, and a
+    diagonal move also needs both cells it passes between free.
+
+    Examples
+    --------
+    >>> free = [[True, False], [True, True]]  # (0, 1) is an obstacle
+    >>> grid_neighbours(free, (0, 0), 8)  # E is blocked, SE would cut its corner
+    [((1, 0), 1.0)]
+    """
+    r, c = cell
+    rows, cols = len(free), len(free[0])
+    out = []
+    for dr, dc in moves(connectivity):
+        nr, nc = r + dr, c + dc
+        if 0 <= nr < rows and 0 <= nc < cols and free[nr][nc]:  # on the map and free
+            if not (dr and dc):
+                out.append(((nr, nc), 1.0))
+            elif free[nr][c] and free[r][nc]:  # the corner rule
+                out.append(((nr, nc), SQRT2))
+    return out
+
+
+def reconstruct_path(came_from: dict[Cell, Cell], start: Cell, goal: Cell) -> list[Cell]:
+    """Follow ``came_from`` (cell -> the cell it was reached from) back from ``goal`` to ``start``.
+
+    >>> reconstruct_path({(0, 1): (0, 0), (1, 1): (0, 1)}, (0, 0), (1, 1))
+    [(0, 0), (0, 1), (1, 1)]
+    """
+    path = [goal]
+    while path[-1] != start:
+        path.append(came_from[path[-1]])
+    return path[::-1]
+
+
+def _result(method: str, order: list[Cell], path: list[Cell] | None) -> SearchResult:
+    """The SearchResult of a search that expanded ``order``; ``path=None``: not found."""
+    order_cells = np.array(order, dtype=np.int64).reshape(-1, 2)
+    if path is None:
         return SearchResult(False, [], math.inf, len(order), order_cells, method)
-    path = [t]
-    while path[-1] != s:
-        path.append(parent[path[-1]])
-    cells = [divmod(u, cols) for u in reversed(path)]
-    return SearchResult(True, cells, path_length(cells), len(order), order_cells, method)
+    return SearchResult(True, path, path_length(path), len(order), order_cells, method)
 
 
 def astar(
@@ -232,6 +266,7 @@ def astar(
         ``max(|dr|, |dc|) + (sqrt 2 - 1) min(|dr|, |dc|)`` for 8 -- the exact
         obstacle-free distances, so the tightest admissible choice.
         ``"zero"`` turns A* into Dijkstra. (Manhattan is not admissible for 8.)
+        See :func:`heuristic_distance`.
     start, goal : (row, col), optional
         Override the map's start and goal (e.g. for replanning).
 
@@ -258,15 +293,39 @@ def astar(
     4.0
     """
     moves(connectivity)  # validates
-    if heuristic not in _HEURISTICS:
-        raise ValueError(f"heuristic must be one of {_HEURISTICS}, got {heuristic!r}")
+    one_of(heuristic, "heuristic", HEURISTICS)
     if heuristic == "manhattan" and connectivity == 8:
         raise ValueError("heuristic 'manhattan' is not admissible for 8-connectivity")
     if heuristic == "auto":
         heuristic = "manhattan" if connectivity == 4 else "octile"
-    s, t = _check_endpoints(grid_map, start, goal)
-    name = "dijkstra" if heuristic == "zero" else "astar"
-    return _search(grid_map.obstacles, s, t, connectivity, heuristic, f"{name}-{connectivity}")
+    start, goal = check_endpoints(grid_map, start, goal)
+    method = f"{'dijkstra' if heuristic == 'zero' else 'astar'}-{connectivity}"
+    free = (~grid_map.obstacles).tolist()
+
+    g = {start: 0.0}  # cost of the best path found so far
+    came_from: dict[Cell, Cell] = {}  # cell -> the cell before it on that path
+    closed: set[Cell] = set()  # expanded cells: their g is final
+    order: list[Cell] = []  # the closed cells in order of expansion
+    h_start = heuristic_distance(start, goal, heuristic)
+    open_set = [(h_start, h_start, start)]  # a heap of (f, h, cell)
+    while open_set:
+        _, _, cell = heapq.heappop(open_set)
+        if cell in closed:  # a stale entry: the cell was reached more cheaply later
+            continue
+        closed.add(cell)
+        order.append(cell)
+        if cell == goal:
+            return _result(method, order, reconstruct_path(came_from, start, goal))
+        for nxt, cost in grid_neighbours(free, cell, connectivity):
+            g_nxt = g[cell] + cost
+            # With a consistent heuristic a closed cell already has its optimal g,
+            # so this test also keeps closed cells closed.
+            if g_nxt < g.get(nxt, math.inf):
+                g[nxt] = g_nxt
+                came_from[nxt] = cell
+                h_nxt = heuristic_distance(nxt, goal, heuristic)
+                heapq.heappush(open_set, (g_nxt + h_nxt, h_nxt, nxt))
+    return _result(method, order, None)
 
 
 def dijkstra(
@@ -304,7 +363,7 @@ def bfs(
     With 4-connectivity every move costs 1, so this is also a shortest path
     (the same length as A* and Dijkstra). With 8-connectivity it minimises the
     number of moves, not the length. The moves are those of
-    :func:`legal_moves` (the rule of :func:`curiousq.envs.can_move`).
+    :func:`curiousq.envs.neighbours` (the rule of :func:`curiousq.envs.can_move`).
 
     Examples
     --------
@@ -313,30 +372,22 @@ def bfs(
     >>> bfs(m, 4).length
     4.0
     """
-    moves(connectivity)
-    s, t = _check_endpoints(grid_map, start, goal)
-    obstacles = grid_map.obstacles
-    rows, cols = obstacles.shape
-    table = legal_moves(obstacles, connectivity).reshape(-1, rows * cols)
-    steps = [
-        (dr * cols + dc, ok.tobytes())
-        for (dr, dc), ok in zip(moves(connectivity), table, strict=True)
-    ]
-    start_i, goal_i = s[0] * cols + s[1], t[0] * cols + t[1]
-    parent = [-1] * (rows * cols)
-    seen = bytearray(rows * cols)
-    seen[start_i] = 1
-    queue = deque([start_i])
-    order = []
+    moves(connectivity)  # validates
+    start, goal = check_endpoints(grid_map, start, goal)
+    method = f"bfs-{connectivity}"
+    free = (~grid_map.obstacles).tolist()
+    came_from: dict[Cell, Cell] = {}
+    seen = {start}  # cells put in the queue once: their move count is final
+    queue = deque([start])  # first in, first out
+    order: list[Cell] = []
     while queue:
-        u = queue.popleft()
-        order.append(u)
-        if u == goal_i:
-            break
-        for offset, ok in steps:
-            if ok[u] and not seen[u + offset]:
-                seen[u + offset] = 1
-                parent[u + offset] = u
-                queue.append(u + offset)
-    found = bool(order) and order[-1] == goal_i
-    return _result(order, parent, start_i, goal_i, cols, found, f"bfs-{connectivity}")
+        cell = queue.popleft()
+        order.append(cell)
+        if cell == goal:
+            return _result(method, order, reconstruct_path(came_from, start, goal))
+        for nxt, _ in grid_neighbours(free, cell, connectivity):
+            if nxt not in seen:
+                seen.add(nxt)
+                came_from[nxt] = cell
+                queue.append(nxt)
+    return _result(method, order, None)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from curiousq.rng import make_rng as _make_rng
-from curiousq.validate import check_nbytes
+from curiousq.validate import check_nbytes, is_int, positive_int
 
 CostFunction = Callable[[np.ndarray], np.ndarray]
 
@@ -62,27 +62,9 @@ def make_rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     """
     if isinstance(seed, np.random.Generator):
         return _make_rng(rng=seed)
-    if isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed < 0:
+    if is_int(seed) and seed < 0:  # type: ignore[operator]
         raise ValueError(f"seed must be a non-negative int, got {seed}")
     return _make_rng(seed=seed)
-
-
-def check_count(value: object, name: str) -> int:
-    """A positive int, or a clear error naming the argument."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be a positive int, got {value!r}")
-    if value < 1:
-        raise ValueError(f"{name} must be a positive int, got {value}")
-    return int(value)
-
-
-def check_fraction(value: object, name: str, low: float = 0.0, high: float = 1.0) -> float:
-    """A number in ``[low, high]``."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise TypeError(f"{name} must be a number in [{low}, {high}], got {value!r}")
-    if not low <= float(value) <= high:
-        raise ValueError(f"{name} must be in [{low}, {high}], got {value}")
-    return float(value)
 
 
 def check_bounds(lower: object, upper: object, dim: int | None) -> tuple[np.ndarray, np.ndarray]:
@@ -100,7 +82,7 @@ def check_bounds(lower: object, upper: object, dim: int | None) -> tuple[np.ndar
         if lo.ndim == 0 and hi.ndim == 0:
             raise ValueError("dim is required when lower and upper are both scalars")
         dim = lo.size if lo.ndim == 1 else hi.size
-    dim = check_count(dim, "dim")
+    dim = positive_int(dim, "dim")
     check_nbytes(16 * dim, f"bounds of dim={dim}")
     try:
         lo, hi = np.broadcast_to(lo, (dim,)).copy(), np.broadcast_to(hi, (dim,)).copy()
@@ -178,7 +160,7 @@ def problem(
     """All the common argument checks in one call."""
     f = check_cost_function(f)
     lo, hi = check_bounds(lower, upper, dim)
-    pop = check_count(pop_size, "pop_size")
+    pop = positive_int(pop_size, "pop_size")
     # The minimisers keep a few (pop_size, dim) float64 arrays (positions, velocities,
     # best positions, candidates, ...): refuse a population that cannot fit, before drawing it.
     check_nbytes(8 * 8 * pop * len(lo), f"a population of pop_size={pop} in {len(lo)} dimensions")
@@ -187,6 +169,6 @@ def problem(
         lo,
         hi,
         pop,
-        check_count(iterations, "iterations"),
-        (make_rng(seed)),
+        positive_int(iterations, "iterations"),
+        make_rng(seed),
     )

@@ -37,11 +37,11 @@ from tqdm.auto import trange
 from curiousq.planners.minimize import (
     CostFunction,
     OptimResult,
-    check_fraction,
     evaluate,
     initial_population,
     problem,
 )
+from curiousq.validate import finite_number
 
 
 def pso(
@@ -110,10 +110,8 @@ def pso(
         f, lower, upper, dim, pop_size, iterations, seed
     )
     for name, value in (("w_start", w_start), ("w_end", w_end), ("c1", c1), ("c2", c2)):
-        check_fraction(value, name, 0.0, 10.0)
-    v_max = check_fraction(v_max, "v_max", 0.0, 1.0)
-    if v_max == 0.0:
-        raise ValueError("v_max must be > 0")
+        finite_number(value, name, low=0.0, high=10.0)
+    v_max = finite_number(v_max, "v_max", low=0.0, high=1.0, low_open=True)
     v_lim = v_max * (upper - lower)
 
     x = initial_population(rng, lower, upper, pop_size, init)

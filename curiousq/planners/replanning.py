@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from curiousq.envs import GridMap, moves, path_length
-from curiousq.planners.grid_search import _search
+from curiousq.planners.grid_search import astar
+from curiousq.validate import positive_int
 
 ObstacleSchedule = Callable[[int], Iterable[Sequence[int]]] | Sequence[Iterable[Sequence[int]]]
 
@@ -115,9 +116,7 @@ def _plan(
     grid[cell] = False  # the robot's own cell (an obstacle on it is a collision, not a wall)
     if grid[goal]:
         return []
-    heuristic = "manhattan" if connectivity == 4 else "octile"
-    result = _search(grid, cell, goal, connectivity, heuristic, "replan")
-    return result.path
+    return astar(GridMap(grid, cell, goal), connectivity).path
 
 
 def replan_astar(
@@ -159,8 +158,7 @@ def replan_astar(
     moves(connectivity)
     if max_steps is None:
         max_steps = 4 * grid_map.shape[0] * grid_map.shape[1]
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
-        raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
+    max_steps = positive_int(max_steps, "max_steps")
     at = _schedule(obstacles_at)
     obstacles, goal = grid_map.obstacles, grid_map.goal
     cell = grid_map.start
@@ -168,7 +166,7 @@ def replan_astar(
     collisions = replans = 0
     plan: list[tuple[int, int]] = []
     now = at(0)
-    for t in range(int(max_steps)):
+    for t in range(max_steps):
         if cell == goal:
             break
         if not plan or any(c in now for c in plan[1:]):
@@ -228,12 +226,13 @@ def replan_in_world(
     offsets = moves(connectivity)
     if max_steps is None:
         max_steps = 4 * grid_map.shape[0] * grid_map.shape[1]
+    max_steps = positive_int(max_steps, "max_steps")
     env.reset(seed=seed)
     cell = tuple(env.cell)
     trajectory, plans = [cell], []
     collisions = replans = 0
     plan: list[tuple[int, int]] = []
-    for _ in range(int(max_steps)):
+    for _ in range(max_steps):
         if cell == grid_map.goal:
             break
         now = {tuple(c) for c in env.moving}

@@ -62,11 +62,11 @@ from tqdm.auto import trange
 from curiousq.planners.minimize import (
     CostFunction,
     OptimResult,
-    check_fraction,
     evaluate,
     initial_population,
     problem,
 )
+from curiousq.validate import finite_number
 
 _EPS = np.finfo(np.float64).tiny
 
@@ -129,9 +129,9 @@ def ssa(
     f, lower, upper, n, iterations, rng = problem(f, lower, upper, dim, pop_size, iterations, seed)
     if n < 2:
         raise ValueError(f"pop_size must be at least 2 for SSA, got {n}")
-    producers = check_fraction(producers, "producers")
-    scouts = check_fraction(scouts, "scouts")
-    safety = check_fraction(safety, "safety", 0.5, 1.0)
+    producers = finite_number(producers, "producers", low=0.0, high=1.0)
+    scouts = finite_number(scouts, "scouts", low=0.0, high=1.0)
+    safety = finite_number(safety, "safety", low=0.5, high=1.0)
     n_prod = min(max(1, round(producers * n)), n - 1)
     n_scout = round(scouts * n)
     dim = len(lower)

@@ -25,7 +25,7 @@ import numpy as np
 
 from curiousq.envs import GridMap, moves
 from curiousq.planners.geometry import line_of_sight_many
-from curiousq.planners.grid_search import SearchResult, _check_endpoints, legal_moves
+from curiousq.planners.grid_search import SearchResult, check_endpoints, legal_moves
 
 
 def theta_star(
@@ -55,7 +55,7 @@ def theta_star(
     >>> theta_star(m).path  # no obstacle: the straight segment
     [(0.5, 0.5), (2.5, 4.5)]
     """
-    s, t = _check_endpoints(grid_map, start, goal)
+    s, t = check_endpoints(grid_map, start, goal)
     obstacles = grid_map.obstacles
     rows, cols = obstacles.shape
     offsets = np.array(moves(8))

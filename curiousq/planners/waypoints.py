@@ -56,10 +56,11 @@ from curiousq.planners.geometry import (
     polyline_length,
 )
 from curiousq.planners.grid_search import astar
-from curiousq.planners.minimize import OptimResult, check_count, check_fraction, make_rng
+from curiousq.planners.minimize import OptimResult, make_rng
 from curiousq.planners.pso import pso
 from curiousq.planners.smoothing import smooth
 from curiousq.planners.ssa import ssa
+from curiousq.validate import finite_number, positive_int
 
 METHODS = {"pso": pso, "ssa": ssa, "dbo": dbo}
 
@@ -241,22 +242,20 @@ def plan_path(
         raise TypeError(f"grid_map must be a GridMap, got {type(grid_map).__name__}")
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
-    k = check_count(waypoints, "waypoints")
-    penalty = check_fraction(penalty, "penalty", 0.0, np.inf)
-    if penalty == 0.0:
-        raise ValueError("penalty must be > 0, else obstacles cost nothing")
+    k = positive_int(waypoints, "waypoints")
+    penalty = finite_number(penalty, "penalty", low=0.0, low_open=True)  # 0: obstacles free
     if init not in ("random", "astar"):
         raise ValueError(f"init must be 'random' or 'astar', got {init!r}")
-    init_spread = check_fraction(init_spread, "init_spread", 0.0, np.inf)
+    init_spread = finite_number(init_spread, "init_spread", low=0.0)
     if collision_cost is not None:
-        collision_cost = check_fraction(collision_cost, "collision_cost", 0.0, np.inf)
+        collision_cost = finite_number(collision_cost, "collision_cost", low=0.0)
     rows, cols = grid_map.shape
     lower = np.zeros(2 * k)
     upper = np.tile([float(rows), float(cols)], k)
     rng = make_rng(seed)
     start_pop = None
     if init == "astar":
-        pop = check_count(pop_size, "pop_size")
+        pop = positive_int(pop_size, "pop_size")
         centre = astar_waypoints(grid_map, k).ravel()
         noise = rng.normal(0.0, init_spread, size=(pop, 2 * k))
         noise[0] = 0.0
