@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import hashlib
 import itertools
+import json
 import math
 
 import numpy as np
@@ -10,8 +12,18 @@ import pytest
 from hypothesis import given, settings
 from planner_helpers import grid_map_from_seed, grid_maps
 
-from curiousq.envs import GridMap, bfs_steps, can_move, load_map, moves, path_length
+from curiousq.envs import (
+    GridMap,
+    bfs_steps,
+    can_move,
+    list_maps,
+    load_map,
+    moves,
+    neighbours,
+    path_length,
+)
 from curiousq.planners import astar, bfs, dijkstra, legal_moves
+from curiousq.planners.grid_search import check_endpoints, grid_neighbours, heuristic_distance
 
 
 def assert_legal(grid_map: GridMap, path, connectivity: int) -> None:
@@ -70,6 +82,57 @@ def test_legal_moves_equals_can_move_everywhere(connectivity, seed):
         for r in range(7):
             for c in range(9):
                 assert table[k, r, c] == can_move(m.obstacles, (r, c), move)
+
+
+@pytest.mark.parametrize("connectivity", [4, 8])
+@pytest.mark.parametrize("seed", range(4))
+def test_grid_neighbours_equal_the_motion_model_everywhere(connectivity, seed):
+    m = grid_map_from_seed(seed, 7, 9, 0.4)
+    free = (~m.obstacles).tolist()
+    for r in range(7):
+        for c in range(9):
+            expected = list(neighbours(m.obstacles, (r, c), connectivity))
+            assert grid_neighbours(free, (r, c), connectivity) == expected
+
+
+def test_heuristics_are_the_documented_distances():
+    rows, cols = np.indices((40, 50))
+    dr, dc = np.abs(rows - 17).astype(float), np.abs(cols - 31).astype(float)
+    expected = {
+        "zero": np.zeros((40, 50)),
+        "manhattan": dr + dc,
+        "octile": np.maximum(dr, dc) + (math.sqrt(2.0) - 1.0) * np.minimum(dr, dc),
+        "euclidean": np.hypot(dr, dc),
+    }
+    for kind, table in expected.items():
+        got = [[heuristic_distance((r, c), (17, 31), kind) for c in range(50)] for r in range(40)]
+        assert got == table.tolist(), kind  # bit for bit
+
+
+def test_results_on_the_shipped_maps_are_pinned():
+    """Paths, lengths (bits), expansion counts and order of the 96 searches on the shipped maps.
+
+    Stored results depend on them, the tie-breaking included; the digest was
+    computed with the earlier (flat-index, byte-table) implementation.
+    """
+    digest = hashlib.sha256()
+    for name in list_maps():
+        m = load_map(name)
+        for conn in (4, 8):
+            for r in (astar(m, conn), dijkstra(m, conn), bfs(m, conn)):
+                record = [r.method, r.path, r.length.hex(), r.expanded, r.order.tolist()]
+                digest.update(json.dumps(record).encode())
+    assert digest.hexdigest()[:16] == "2a687205e6d25437"
+
+
+def test_check_endpoints():
+    m = GridMap.from_text("S.\n#G\n")
+    assert check_endpoints(m) == ((0, 0), (1, 1))
+    assert check_endpoints(m, start=(np.int64(0), 1), goal=(0, 0)) == ((0, 1), (0, 0))
+    with pytest.raises(ValueError, match=r"goal \(1, 0\) is on an obstacle"):
+        check_endpoints(m, goal=(1, 0))
+    with pytest.raises(TypeError, match=r"start must be a \(row, col\) pair of ints"):
+        check_endpoints(m, start=(0, 1.0))
 
 
 def test_unreachable_goal_is_a_result_not_a_loop():

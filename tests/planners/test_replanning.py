@@ -73,6 +73,8 @@ def test_bad_inputs():
     m = GridMap.from_text("S.G\n")
     with pytest.raises(ValueError, match="max_steps"):
         replan_astar(m, [[]], max_steps=0)
+    with pytest.raises(TypeError, match="max_steps"):
+        replan_astar(m, [[]], max_steps=2.0)
     with pytest.raises(ValueError, match="at least one entry"):
         replan_astar(m, [])
     with pytest.raises(TypeError, match="obstacles_at"):
@@ -83,6 +85,9 @@ def test_bad_inputs():
         replan_astar(m, [[]], connectivity=6)
     with pytest.raises(TypeError, match="GridWorld"):
         replan_in_world(object())
+    env = GridWorld(load_map("25x25-moving-1"), moving_obstacles=1)
+    with pytest.raises(ValueError, match="max_steps"):
+        replan_in_world(env, max_steps=0)
 
 
 @pytest.mark.parametrize("connectivity", [4, 8])
