@@ -37,6 +37,7 @@ from curiousq.nn import Linear, ReLU, numerical_gradient
 from curiousq.planners import dijkstra, pso
 from curiousq.planners.dbo import role_sizes
 from curiousq.replay import importance_weights, priority
+from curiousq.validate import positive_int
 
 Cases = Callable[[np.random.Generator], dict]
 
@@ -511,8 +512,7 @@ def check(name: str, fn: Callable[..., object], n_cases: int = 5, seed: int = 0)
         raise KeyError(f"no exercise {name!r}; the exercises are {sorted(EXERCISES)}")
     if not callable(fn):
         raise TypeError(f"fn must be a function, got {type(fn).__name__}")
-    if isinstance(n_cases, bool) or not isinstance(n_cases, int) or n_cases < 1:
-        raise ValueError(f"n_cases must be a positive int, got {n_cases!r}")
+    positive_int(n_cases, "n_cases")
     ex = EXERCISES[name]
     for i in range(n_cases):
         case = ex.cases(np.random.default_rng([seed, i]))

@@ -48,6 +48,7 @@ __all__ = [
     "index_array",
     "integer",
     "is_int",
+    "is_real",
     "memory_limit",
     "non_negative_int",
     "one_of",
@@ -117,13 +118,22 @@ def _int_at_least(value: object, name: str, minimum: int, what: str) -> int:
     return int(value)  # type: ignore[call-overload]
 
 
+def is_real(value: object) -> bool:
+    """Whether ``value`` is a Python or NumPy real number (an int or a float), not a ``bool``.
+
+    >>> is_real(0.5), is_real(np.float32(1)), is_real(3), is_real(True), is_real("1")
+    (True, True, True, False, False)
+    """
+    return type(value) is float or (
+        not isinstance(value, bool | np.bool_)
+        and isinstance(value, int | float | np.integer | np.floating)
+    )
+
+
 def _real(value: object, name: str) -> float:
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
-    if type(value) is not float and (
-        isinstance(value, bool | np.bool_)
-        or not isinstance(value, int | float | np.integer | np.floating)
-    ):
+    if not is_real(value):
         raise TypeError(f"{name} must be a real number, got {_describe(value)}")
     return float(value)  # type: ignore[arg-type]
 

@@ -577,7 +577,7 @@ BAD = [
     # other values
     (lambda: eq.q_learning_update(0.0, 1.0, Q2, 0.5, 0.9, 1), TypeError, "terminated"),
     (lambda: eq.ucb_uncertainty(0, np.zeros(2)), ValueError, "t must"),
-    (lambda: eq.ucb_uncertainty(2.5, np.zeros(2)), ValueError, "t must"),
+    (lambda: eq.ucb_uncertainty(2.5, np.zeros(2)), TypeError, "t must"),
     (lambda: eq.ucb_uncertainty(3, np.array([-1, 0])), ValueError, "counts"),
     (lambda: eq.ucb_select(Q2, np.zeros(2), 3, c=-1.0), ValueError, "c must"),
     (lambda: eq.ucb_select(Q2, np.zeros(2), 3, c=np.inf), ValueError, "c must"),

@@ -52,7 +52,7 @@ from curiousq.nn import (
 )
 from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer
 from curiousq.rng import rng_state_array, set_rng_state
-from curiousq.validate import float_array, is_int
+from curiousq.validate import float_array, is_int, is_real, positive_int
 
 
 class NonFiniteError(FloatingPointError):
@@ -124,11 +124,9 @@ class Agent:
         config = AgentConfig() if config is None else config
         if not isinstance(config, AgentConfig):
             raise TypeError(f"config must be an AgentConfig, got {type(config).__name__}")
-        for name, value in (("obs_dim", obs_dim), ("n_actions", n_actions)):
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise ValueError(f"{name} must be a positive int, got {value!r}")
         self.config = cfg = config
-        self.obs_dim, self.n_actions = int(obs_dim), int(n_actions)
+        self.obs_dim = positive_int(obs_dim, "obs_dim")
+        self.n_actions = positive_int(n_actions, "n_actions")
         self.dtype = cfg.dtype_np
         # One seed, five independent streams: Q weights, ICM weights, replay, actions, env.
         seeds = np.random.SeedSequence(cfg.seed).spawn(5)
@@ -278,9 +276,7 @@ class Agent:
             raise TypeError(f"action must be an int, got {type(action).__name__} {action!r}")
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action must be in [0, {self.n_actions}), got {action}")
-        if isinstance(reward, bool | np.bool_) or not isinstance(
-            reward, int | float | np.integer | np.floating
-        ):
+        if not is_real(reward):
             raise TypeError(f"reward must be a real number, got {type(reward).__name__}")
         if not math.isfinite(reward):
             raise NonFiniteError(f"the environment's reward is {reward!r}")

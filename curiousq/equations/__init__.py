@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from curiousq.equations import core
-from curiousq.validate import finite_number, real_number
+from curiousq.validate import finite_number, positive_int, real_number
 
 ArrayLike = np.ndarray | float | int
 
@@ -568,8 +568,7 @@ def ucb_uncertainty(t: int, counts: ArrayLike) -> np.ndarray | float:
     >>> ucb_uncertainty(1, np.array([0, 3]))
     array([0., 0.])
     """
-    if isinstance(t, bool) or not isinstance(t, int | np.integer) or t < 1:
-        raise ValueError(f"t must be an integer >= 1, got {t!r}")
+    positive_int(t, "t")
     counts = np.asarray(counts, dtype=np.float64)
     if np.any(counts < 0) or not np.all(np.isfinite(counts)):
         raise ValueError("counts must be finite and >= 0")
@@ -680,8 +679,7 @@ def forward_model(
     array([[0., 1.]])
     """
     phi = _phi_batch("phi", phi)
-    if isinstance(n_actions, bool) or not isinstance(n_actions, int | np.integer) or n_actions < 1:
-        raise ValueError(f"n_actions must be an integer >= 1, got {n_actions!r}")
+    positive_int(n_actions, "n_actions")
     actions = np.asarray(actions)
     if not np.issubdtype(actions.dtype, np.integer):
         raise TypeError(f"actions must be integers, got dtype {actions.dtype}")

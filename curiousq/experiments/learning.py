@@ -43,6 +43,7 @@ from curiousq.agents import make_agent, make_env, optimal_length, train
 from curiousq.envs import GridMap, Rewards, list_maps
 from curiousq.experiments.records import RecordLock, load_json, spec_hash
 from curiousq.files import atomic_write
+from curiousq.validate import positive_int
 
 CHECKPOINT_EVERY = 100
 """Episodes between the checkpoints of a run in progress (``out_dir/.checkpoints/``)."""
@@ -240,8 +241,7 @@ def stop_when_optimal(k: int):
 
     It looks at the evaluations only on the episode that made a new one.
     """
-    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-        raise ValueError(f"k must be a positive int, got {k!r}")
+    positive_int(k, "k")
 
     def callback(log, agent) -> bool:
         evals = log.evals

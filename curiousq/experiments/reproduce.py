@@ -35,6 +35,7 @@ from tqdm.auto import tqdm
 from curiousq.experiments.records import RecordLock, read_record, spec_hash, write_record
 from curiousq.experiments.report import FIG9_METHODS
 from curiousq.experiments.units import METHODS, MOVING_METHODS, STATIC_METHODS, Unit, run_unit
+from curiousq.validate import positive_int
 
 STATIC_MAPS = tuple(f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4))
 MOVING_MAPS = tuple(f"25x25-moving-{i}" for i in (1, 2, 3, 4))
@@ -207,8 +208,7 @@ def plan(
     keep_methods = _check_names("method", methods, tuple(METHODS)) if methods is not None else None
     if seeds is None:
         seeds = budget.seeds
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise ValueError(f"seeds must be an int >= 1, got {seeds!r}")
+    seeds = positive_int(seeds, "seeds")
     out: dict[str, list[Unit]] = {}
     for experiment in experiments:
         kind = "moving" if experiment == "moving" else "static"
@@ -536,8 +536,7 @@ def reproduce(
     units = all_units(planned)
     if jobs is None:
         jobs = os.cpu_count() or 1
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise ValueError(f"jobs must be an int >= 1, got {jobs!r}")
+    jobs = positive_int(jobs, "jobs")
     if scheduler is not None and not isinstance(scheduler, str):
         raise TypeError(f"scheduler must be an address string, got {type(scheduler).__name__}")
     out = Path(out_dir)

@@ -18,9 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
-from curiousq.validate import real_number
+from curiousq.validate import integer, real_number
 
 Schedule = Callable[[int, int], float]
 
@@ -39,9 +37,8 @@ def progress(episode: int, total: int) -> float:
     total : int >= 1
         The number of training episodes.
     """
-    for name, v in (("episode", episode), ("total", total)):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer):
-            raise TypeError(f"{name} must be an int, got {type(v).__name__}")
+    integer(episode, "episode")
+    integer(total, "total")
     if total < 1:
         raise ValueError(f"total must be >= 1, got {total}")
     if not 0 <= episode < total:

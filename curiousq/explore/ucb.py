@@ -21,7 +21,7 @@ import numpy as np
 
 from curiousq.equations import argmax_ties, ucb_select, ucb_uncertainty
 from curiousq.explore._common import as_key, check_q, check_rng
-from curiousq.validate import finite_number
+from curiousq.validate import finite_number, integer, positive_int
 
 
 class UCB:
@@ -52,10 +52,7 @@ class UCB:
     """
 
     def __init__(self, n_actions: int, c: float = 1.0, untried_first: bool = True) -> None:
-        if isinstance(n_actions, bool) or not isinstance(n_actions, int | np.integer):
-            raise TypeError(f"n_actions must be an int, got {type(n_actions).__name__}")
-        if n_actions < 1:
-            raise ValueError(f"n_actions must be >= 1 (a non-empty action set), got {n_actions}")
+        positive_int(n_actions, "n_actions")
         self.n_actions = int(n_actions)
         self.c = finite_number(c, "c", low=0.0)
         self.untried_first = bool(untried_first)
@@ -103,10 +100,7 @@ class UCB:
 
     def update(self, action: int, key: object = None) -> None:
         """Count one selection of ``action`` in state ``key``."""
-        if isinstance(action, bool) or not isinstance(action, int | np.integer):
-            raise TypeError(f"action must be an int, got {type(action).__name__}")
-        if not 0 <= action < self.n_actions:
-            raise ValueError(f"action must be in [0, {self.n_actions}), got {action}")
+        integer(action, "action", minimum=0, maximum=self.n_actions - 1)
         k = as_key(key)
         if k not in self._counts:
             self._counts[k] = np.zeros(self.n_actions, dtype=np.int64)

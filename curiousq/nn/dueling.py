@@ -33,6 +33,7 @@ from curiousq.nn.layers import Linear
 from curiousq.nn.module import Module, check_batch, check_grad_out
 from curiousq.nn.sequential import Sequential, mlp
 from curiousq.rng import make_rng
+from curiousq.validate import positive_int
 
 AGGREGATIONS = ("max", "mean")
 
@@ -95,10 +96,8 @@ class DuelingHead(Module):
     ) -> None:
         super().__init__()
         self.aggregation = _check_aggregation(aggregation)
-        for name, value in (("n_features", n_features), ("n_actions", n_actions)):
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise ValueError(f"{name} must be a positive int, got {value!r}")
-        self.n_features, self.n_actions = int(n_features), int(n_actions)
+        self.n_features = positive_int(n_features, "n_features")
+        self.n_actions = positive_int(n_actions, "n_actions")
         generator = make_rng(seed, rng)
         self.streams = Linear(n_features, 1 + n_actions, init=init, rng=generator, dtype=dtype)
         self._own_children([("streams", self.streams)])
@@ -136,17 +135,15 @@ class DuelingHead(Module):
         if a is None:
             raise RuntimeError("call forward before backward")
         check_grad_out(grad_out, a.shape, a.dtype)
-        grad = np.empty((a.shape[0], 1 + self.n_actions), dtype=a.dtype)
-        grad_v, grad_a = grad[:, 0], grad[:, 1:]  # views: filling them fills grad
-        np.sum(grad_out, axis=1, out=grad_v)  # dL/dV = S = sum_a G
-        grad_a[...] = grad_out
+        grad_v = grad_out.sum(axis=1)  # dL/dV = S = sum_a G
+        grad_a = grad_out.copy()
         if self.aggregation == "mean":
             grad_a -= grad_v[:, None] / self.n_actions  # dL/dA = G - S / n
         else:
             # dL/dA = G - S onehot(k*), k* = arg-max of A; ties: the first maximal index.
             k = np.argmax(a, axis=1)
             grad_a[np.arange(a.shape[0]), k] -= grad_v
-        return grad
+        return np.concatenate([grad_v[:, None], grad_a], axis=1)  # the order of [V | A]
 
     def _clear_cache(self) -> None:
         super()._clear_cache()

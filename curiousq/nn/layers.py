@@ -7,7 +7,7 @@ a loss ``L`` and a batch of ``B`` rows (``x`` is ``(B, n_in)``, ``y`` is
 Linear, ``y = x W + b``::
 
     dL/dW = x^T G          (n_in, n_out)   summed over the batch
-    dL/db = sum_rows G     (n_out,)
+    dL/db = 1^T G          (n_out,)        the column sums of G (1: B ones)
     dL/dx = G W^T          (B, n_in)
 
 ReLU, ``y = max(x, 0)``::
@@ -26,7 +26,7 @@ import numpy as np
 from curiousq.nn.init import init_linear
 from curiousq.nn.module import FLOAT_DTYPES, Module, check_batch, check_grad_out
 from curiousq.rng import make_rng
-from curiousq.validate import check_nbytes
+from curiousq.validate import check_nbytes, positive_int
 
 _NO_FORWARD = "call forward before backward"
 
@@ -78,16 +78,13 @@ class Linear(Module):
         dtype: object = np.float64,
     ) -> None:
         super().__init__()
-        for name, value in (("n_in", n_in), ("n_out", n_out)):
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise ValueError(f"{name} must be a positive int, got {value!r}")
-        self.n_in, self.n_out, self.init = int(n_in), int(n_out), init
+        self.n_in, self.n_out = positive_int(n_in, "n_in"), positive_int(n_out, "n_out")
+        self.init = init
         # W and b drawn in float64, then the parameters and their gradients
         check_nbytes(3 * 8 * (self.n_in + 1) * self.n_out, f"Linear({self.n_in}, {self.n_out})")
         W, b = init_linear(self.n_in, self.n_out, init, make_rng(seed, rng))
         self._own_parameters({"W": W, "b": b}, dtype)
         self._x: np.ndarray | None = None
-        self._ones_cache = np.ones(0, dtype=self.dtype)
 
     # Readable names for the views (they change when a container adopts the layer).
     @property
@@ -117,7 +114,7 @@ class Linear(Module):
         return y
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
-        """Add ``x^T G`` to ``dW`` and ``sum_rows G`` to ``db``; return ``G W^T``."""
+        """Add ``x^T G`` to ``dW`` and ``1^T G`` to ``db``; return ``G W^T``."""
         return self._backward(self._check_grad(grad_out))
 
     def _backward(self, grad_out: np.ndarray) -> np.ndarray:
@@ -125,24 +122,20 @@ class Linear(Module):
         return grad_out @ self._params["W"].T
 
     def backward_params(self, grad_out: np.ndarray) -> None:
-        """Add ``x^T G`` to ``dW`` and ``sum_rows G`` to ``db`` (no ``G W^T``)."""
+        """Add ``x^T G`` to ``dW`` and ``1^T G`` to ``db`` (no ``G W^T``)."""
         self._backward_params(self._check_grad(grad_out))
 
     def _backward_params(self, grad_out: np.ndarray) -> None:
         x = self._x
         dW, db = self._grads["W"], self._grads["b"]  # views: += writes into flat_grads
         dW += x.T @ grad_out
-        db += self._ones(x.shape[0]) @ grad_out  # 1^T G = the column sums (faster than G.sum(0))
+        # 1^T G as written above; G.sum(axis=0) would add in another order (other last bits)
+        db += np.ones(x.shape[0], dtype=self.dtype) @ grad_out
 
     def _check_grad(self, grad_out: object) -> np.ndarray:
         if self._x is None:
             raise RuntimeError(_NO_FORWARD)
         return check_grad_out(grad_out, (self._x.shape[0], self.n_out), self.dtype)
-
-    def _ones(self, n: int) -> np.ndarray:
-        if self._ones_cache.shape[0] != n:
-            self._ones_cache = np.ones(n, dtype=self.dtype)
-        return self._ones_cache
 
     def _clear_cache(self) -> None:
         self._x = None

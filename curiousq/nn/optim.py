@@ -64,15 +64,7 @@ def _check_module(module: object) -> Module:
 
 
 def _check_positive(value: float, name: str, allow_zero: bool = False) -> float:
-    if isinstance(value, bool | np.bool_) or not isinstance(
-        value, int | float | np.integer | np.floating
-    ):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    value = float(value)
-    if not np.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be finite and {bound}, got {value!r}")
-    return value
+    return finite_number(value, name, low=0.0, low_open=not allow_zero)
 
 
 class SGD:

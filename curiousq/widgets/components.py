@@ -26,13 +26,13 @@ adds a "path reward" to R; this is the form of it that is safe).
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
 from curiousq.agents import TrainLog, get_preset, make_agent, make_env, train
 from curiousq.envs import DEFAULT_REWARDS, GridMap
+from curiousq.validate import finite_number
 
 COMPONENTS: dict[str, str] = {
     "double": "Double DQN target (eq. 3-4)",
@@ -61,11 +61,7 @@ def _check_switches(
     for name, value in (("dueling", dueling), ("count_bonus", count_bonus)):
         if value not in _CHOICES[name]:
             raise ValueError(f"{name} must be one of {_CHOICES[name]}, got {value!r}")
-    if isinstance(shaping, bool) or not isinstance(shaping, int | float):
-        raise TypeError(f"shaping must be a number >= 0, got {shaping!r}")
-    if not math.isfinite(shaping) or shaping < 0:
-        raise ValueError(f"shaping must be a finite number >= 0, got {shaping!r}")
-    return float(shaping)
+    return finite_number(shaping, "shaping", low=0.0)
 
 
 def component_overrides(

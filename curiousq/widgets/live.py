@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from curiousq.agents import TrainLog
+from curiousq.validate import positive_int
 
 X_AXES = ("episode", "env_steps")
 FAILED = 2.6  # where a greedy path that missed the goal is drawn, in units of the optimum
@@ -30,8 +31,7 @@ def moving_average(values: Any, window: int) -> np.ndarray:
     >>> moving_average([1.0, 0.0, 1.0, 1.0], 2).tolist()
     [1.0, 0.5, 0.5, 1.0]
     """
-    if isinstance(window, bool) or not isinstance(window, int | np.integer) or window < 1:
-        raise ValueError(f"window must be a positive int, got {window!r}")
+    positive_int(window, "window")
     x = np.asarray(values, dtype=np.float64)
     if x.ndim != 1:
         raise ValueError(f"values must be one-dimensional, got shape {x.shape}")
@@ -179,8 +179,7 @@ class LivePlot:
     ) -> None:
         from matplotlib.figure import Figure
 
-        if isinstance(every, bool) or not isinstance(every, int | np.integer) or every < 1:
-            raise ValueError(f"every must be a positive int, got {every!r}")
+        positive_int(every, "every")
         self.every, self.label, self.window, self.x, self.title = (
             int(every),
             label,

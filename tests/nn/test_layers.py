@@ -113,8 +113,11 @@ def test_linear_bad_inputs():
         layer.backward(np.zeros((5, 2)))
     with pytest.raises(TypeError, match="grad_out must have dtype float64"):
         layer.backward(np.zeros((4, 2), dtype=np.float32))
-    for bad in (0, -1, 2.5, True):
+    for bad in (0, -1):
         with pytest.raises(ValueError, match="n_in must be a positive int"):
+            Linear(bad, 2, seed=0)
+    for bad in (2.5, True):
+        with pytest.raises(TypeError, match="n_in must be an int"):
             Linear(bad, 2, seed=0)
 
 

@@ -110,7 +110,7 @@ def test_clip_grad_norm():
     np.testing.assert_allclose(layer.flat_grads[:2], [0.6, 0.8], rtol=1e-6)  # direction kept
     # The views see the clipped values: one vector op on the flat buffer.
     np.testing.assert_allclose(layer.dW[0], [0.6, 0.8], rtol=1e-6)
-    with pytest.raises(ValueError, match="max_norm must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"max_norm must be in \(0.0, inf\)"):
         clip_grad_norm(layer, 0.0)
 
 
@@ -163,13 +163,13 @@ def test_state_dict_resumes_exactly():
 
 def test_bad_arguments():
     layer = Linear(2, 2, seed=0)
-    with pytest.raises(ValueError, match="lr must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"lr must be in \(0.0, inf\)"):
         Adam(layer, lr=0.0)
-    with pytest.raises(ValueError, match="lr must be finite and > 0"):
+    with pytest.raises(ValueError, match="lr must be finite"):
         SGD(layer, lr=float("nan"))
     with pytest.raises(ValueError, match="betas must be two numbers"):
         Adam(layer, betas=(0.9, 1.0))
-    with pytest.raises(ValueError, match="eps must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"eps must be in \(0.0, inf\)"):
         Adam(layer, eps=-1.0)
     with pytest.raises(ValueError, match="momentum must be < 1"):
         SGD(layer, lr=0.1, momentum=1.0)

@@ -27,9 +27,11 @@ def test_moving_average_by_hand():
     assert moving_average([], 5).shape == (0,)
 
 
-@pytest.mark.parametrize("window", [0, 1.5, True])
-def test_moving_average_refuses_bad_windows(window):
-    with pytest.raises(ValueError, match="window"):
+@pytest.mark.parametrize(
+    ("window", "error"), [(0, ValueError), (1.5, TypeError), (True, TypeError)]
+)
+def test_moving_average_refuses_bad_windows(window, error):
+    with pytest.raises(error, match="window"):
         moving_average([1.0], window)
 
 
