@@ -206,7 +206,7 @@ class Agent:
                 f"observations must have shape ({self.obs_dim},) or (B, {self.obs_dim}), "
                 f"got {np.shape(obs)}"
             )
-        return float_array(x, "observations")  # finite
+        return float_array(x, "observations", dtype=self.dtype)  # finite
 
     def q_values(self, obs: object) -> np.ndarray:
         """``Q(s, .)`` of the online network, ``(B, n_actions)``, for ``(B, obs_dim)`` or one."""
