@@ -357,8 +357,8 @@ class Agent:
         r_int: np.ndarray | float = 0.0
         icm_losses = None
         if self.icm is not None:
-            if learn:
-                r_int, icm_losses = self.icm.reward_and_update(
+            if learn:  # the replay memory checked the batch when it stored it
+                r_int, icm_losses = self.icm.reward_and_update_unchecked(
                     batch.obs, batch.action, batch.next_obs
                 )
             else:

@@ -308,12 +308,19 @@ class ICM:
         reward : array (B,)
         losses : dict with ``"forward"``, ``"inverse"``, ``"total"`` (before the step)
         """
-        return self._reward_and_update(*self._check(obs, actions, next_obs))
+        return self.reward_and_update_unchecked(*self._check(obs, actions, next_obs))
 
-    def _reward_and_update(
-        self, s: np.ndarray, a: np.ndarray, s2: np.ndarray
+    def reward_and_update_unchecked(
+        self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray
     ) -> tuple[np.ndarray, dict[str, float]]:
-        """:meth:`reward_and_update` on checked arrays (the agent's replayed batches)."""
+        """:meth:`reward_and_update` without its checks, for a learner's inner loop.
+
+        ``obs`` and ``next_obs`` must be finite arrays ``(B, obs_dim)`` of the
+        ICM's dtype and ``actions`` an int array ``(B,)`` in range, as a replay
+        memory that checked each transition when it stored it returns them.
+        Nothing is checked. Same result, bit for bit, as :meth:`reward_and_update`.
+        """
+        s, a, s2 = obs, actions, next_obs
         self.networks.zero_grad()
         losses, reward = self._loss_and_grad(s, a, s2)
         self.optimizer.step()
