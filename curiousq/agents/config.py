@@ -1,74 +1,43 @@
-r"""AgentConfig: every setting of the deep agents in one validated dataclass.
+"""AgentConfig: every setting of the deep agents in one checked, frozen dataclass.
 
 The defaults are the paper's Table 1 and its exploration schedule (Section
 4.2); each component of the improved agent is a switch, so that every variant
 (DQN, Double DQN, dueling, prioritized replay, curiosity, count bonus) is one
 field away. :mod:`curiousq.agents.presets` names the useful combinations.
 
-Table 1 and where each value lives
-----------------------------------
-==========================  =====================  ===========================
-Table 1                     value                  field
-==========================  =====================  ===========================
-epsilon ("search strategy")  0.9 greedy             ``epsilon = 0.1`` (random)
-beta (forward-loss share)    0.8                    ``beta``
-alpha (learning rate)        0.0001                 ``lr``
-gamma                        0.9                    ``gamma``
-i_scale                      0.6                    ``i_scale``
-e_scale                      0.4                    ``e_scale``
-TOTAL                        15,000                 ``episodes``
-MEMORY_CAPACITY              2,000                  ``memory``
-TARGET_REPLACE_ITER          200                    ``target_replace_iter``
-BATCH_SIZE                   64                     ``batch_size``
-network 3 x 64 x 32 x 4      (64, 32)               ``hidden``
-==========================  =====================  ===========================
+==========================  ==============  ===========================
+Table 1                     value           field
+==========================  ==============  ===========================
+epsilon                     0.9 (greedy)    ``epsilon = 0.1`` (random)
+beta (forward-loss share)   0.8             ``beta``
+alpha (learning rate)       0.0001          ``lr``
+gamma                       0.9             ``gamma``
+i_scale, e_scale            0.6, 0.4        ``i_scale``, ``e_scale``
+TOTAL                       15,000          ``episodes``
+MEMORY_CAPACITY             2,000           ``memory``
+TARGET_REPLACE_ITER         200             ``target_replace_iter``
+BATCH_SIZE                  64              ``batch_size``
+network 3 x 64 x 32 x 4     (64, 32)        ``hidden``
+==========================  ==============  ===========================
 
-Table 1's "epsilon 0.9" is read as the probability of the *greedy* action, as
-in the PyTorch DQN tutorial whose names (``MEMORY_CAPACITY``,
-``TARGET_REPLACE_ITER``) Table 1 uses, so ``epsilon = 0.1`` is the probability
-of a random action (see "The paper" in the docs). It is used when
-``schedule="constant"``; the default ``schedule="paper"`` is the paper's
-dynamic epsilon: 0.7, then 0.3 once ``episode / episodes > 0.4``, then 0.05
-once it is ``> 0.8`` (:func:`curiousq.explore.paper_schedule`).
-
-Values the paper does not give
-------------------------------
-These are our choices; ``docs/guide/agents.md`` shows what changing them does.
-
-- ``eta = 0.001``: weight of the curiosity reward (eq. 23). The paper names
-  eta and gives no value. With rewards of order 1 (the ``improved`` preset:
-  goal +1, step -0.01, times ``e_scale = 0.4``), an untrained forward model's
-  error (about 5) makes ``i_scale * r_i`` about the step cost, 0.004, so
-  novel transitions are nearly free; once the model has learned the map it
-  is 10-100 times smaller. Larger values keep paying the agent for
-  surprising detours: with 0.01 the greedy path on a 30x30 map kept leaving
-  the shortest route, with 0.1 the agent stopped reaching the goal of an
-  8x8 map (``docs/guide/curiosity.md``).
-- ``icm_lr = None`` (the ICM uses ``lr``): the paper gives the ICM no
-  learning rate of its own.
-- ``per_alpha = 0.6``, ``per_beta = 0.4`` annealed to 1 over
-  ``per_beta_steps = 100_000`` learning steps, ``per_eps = 1e-6``: Schaul et
-  al. (2016)'s proportional variant; the paper gives no PER formulas.
-- ``learning_starts = 64`` (one batch): the first update happens once the
-  memory holds a batch, as in the PyTorch tutorial (which starts when the
-  memory is full); ``train_every = 1``: one update per environment step.
-- ``huber = None`` (the paper's squared TD error, eq. 24) and
-  ``grad_clip = None``: no clipping, as in the paper.
-- ``hidden = (64, 32)`` is Section 4.1's "3 x 64 x 32 x 4" network; the
-  input and output sizes come from the environment.
+``epsilon`` is used with ``schedule="constant"``; the default
+``schedule="paper"`` is 0.7, then 0.3 once ``episode / episodes > 0.4``, then
+0.05 once it is ``> 0.8``. The values the paper does not give (``eta``, the
+PER exponents, ``learning_starts``, ...) are our choices, explained in the
+agents guide (``docs/guide/agents.md``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from curiousq.explore import ConstantSchedule, LinearSchedule, Schedule, paper_schedule
+from curiousq.validate import finite_number, integer, is_int, one_of
 
 SCHEDULES = ("paper", "constant", "linear")
 DUELING = (None, "max", "mean")
@@ -128,7 +97,7 @@ class AgentConfig:
     icm : bool, default True
         Intrinsic curiosity module (eq. 19-26) adding its reward to ``r_i``.
     eta : float >= 0, default 0.001
-        Weight of the curiosity reward (eq. 23); our choice (module docstring).
+        Weight of the curiosity reward (eq. 23); our choice (the agents guide).
     beta : float in [0, 1], default 0.8
         Share of the forward loss in the ICM loss (Table 1).
     icm_hidden : int, default 64
@@ -211,38 +180,46 @@ class AgentConfig:
     seed: int | None = 0
 
     def __post_init__(self) -> None:
-        _unit(self, "gamma")
-        _positive(self, "lr")
-        for name in ("batch_size", "memory", "target_replace_iter", "episodes"):
-            _int(self, name, 1)
-        _int(self, "per_beta_steps", 1)
-        _int(self, "learning_starts", 1)
-        _int(self, "train_every", 1)
-        _int(self, "icm_hidden", 1)
-        hidden = _widths(self, "hidden", allow_empty=True)
-        object.__setattr__(self, "hidden", hidden)
+        def number(name: str, low: float, high: float | None = None, open_low=False) -> None:
+            value = getattr(self, name)
+            value = finite_number(
+                value, f"AgentConfig.{name}", low=low, high=high, low_open=open_low
+            )
+            object.__setattr__(self, name, value)
+
+        def whole(name: str, minimum: int) -> None:
+            value = integer(getattr(self, name), f"AgentConfig.{name}", minimum=minimum)
+            object.__setattr__(self, name, value)
+
+        for name in ("gamma", "epsilon", "epsilon_start", "per_alpha", "per_beta", "beta"):
+            number(name, 0, 1)
+        number("epsilon_fraction", 0, 1, open_low=True)
+        for name in ("lr", "per_eps"):
+            number(name, 0, open_low=True)
+        for name in ("eta", "e_scale", "i_scale"):
+            number(name, 0)
+        for name in ("huber", "grad_clip", "icm_lr"):
+            if getattr(self, name) is not None:
+                number(name, 0, open_low=True)
+        for name in ("batch_size", "memory", "target_replace_iter", "episodes", "per_beta_steps"):
+            whole(name, 1)
+        for name in ("learning_starts", "train_every", "icm_hidden"):
+            whole(name, 1)
+        if self.seed is not None:
+            whole("seed", 0)
+        object.__setattr__(self, "hidden", _widths(self.hidden, "hidden", allow_empty=True))
         if self.icm_encoder is not None:
-            object.__setattr__(self, "icm_encoder", _widths(self, "icm_encoder"))
-        _choice(self, "schedule", SCHEDULES)
-        _choice(self, "dueling", DUELING)
-        _choice(self, "count_bonus", COUNT_BONUS)
-        _choice(self, "dtype", DTYPES)
-        for name in ("epsilon", "epsilon_start", "per_alpha", "per_beta", "beta"):
-            _unit(self, name)
-        _unit(self, "epsilon_fraction")
-        if self.epsilon_fraction == 0.0:
-            raise ValueError("AgentConfig.epsilon_fraction must be in (0, 1], got 0.0")
+            object.__setattr__(self, "icm_encoder", _widths(self.icm_encoder, "icm_encoder"))
+        for name, choices in (
+            ("schedule", SCHEDULES),
+            ("dueling", DUELING),
+            ("count_bonus", COUNT_BONUS),
+            ("dtype", DTYPES),
+        ):
+            one_of(getattr(self, name), f"AgentConfig.{name}", choices)
         for name in ("double", "prioritized", "icm", "icm_train_encoder_with_forward"):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"AgentConfig.{name} must be a bool, got {getattr(self, name)!r}")
-        _positive(self, "per_eps")
-        for name in ("eta", "e_scale", "i_scale"):
-            _non_negative(self, name)
-        for name in ("huber", "grad_clip", "icm_lr"):
-            if getattr(self, name) is not None:
-                _positive(self, name)
-        if self.seed is not None:
-            _int(self, "seed", 0)
         if self.learning_starts < self.batch_size:
             raise ValueError(
                 f"AgentConfig.learning_starts ({self.learning_starts}) must be >= batch_size "
@@ -312,60 +289,12 @@ def field_names() -> list[str]:
 
 
 # ---------------------------------------------------------------- validation
-def _is_real(value: object) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
-        value, bool | np.bool_
-    )
-
-
-def _real(cfg: AgentConfig, name: str) -> float:
-    value = getattr(cfg, name)
-    if not _is_real(value):
-        raise TypeError(f"AgentConfig.{name} must be a real number, got {value!r}")
-    if not math.isfinite(float(value)):
-        raise ValueError(f"AgentConfig.{name} must be finite, got {value!r}")
-    object.__setattr__(cfg, name, float(value))
-    return float(value)
-
-
-def _unit(cfg: AgentConfig, name: str) -> None:
-    value = _real(cfg, name)
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"AgentConfig.{name} must be in [0, 1], got {value!r}")
-
-
-def _positive(cfg: AgentConfig, name: str) -> None:
-    if _real(cfg, name) <= 0.0:
-        raise ValueError(f"AgentConfig.{name} must be > 0, got {getattr(cfg, name)!r}")
-
-
-def _non_negative(cfg: AgentConfig, name: str) -> None:
-    if _real(cfg, name) < 0.0:
-        raise ValueError(f"AgentConfig.{name} must be >= 0, got {getattr(cfg, name)!r}")
-
-
-def _int(cfg: AgentConfig, name: str, minimum: int) -> None:
-    value = getattr(cfg, name)
-    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
-        raise TypeError(f"AgentConfig.{name} must be an int, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"AgentConfig.{name} must be >= {minimum}, got {value!r}")
-    object.__setattr__(cfg, name, int(value))
-
-
-def _widths(cfg: AgentConfig, name: str, allow_empty: bool = False) -> tuple[int, ...]:
-    value = getattr(cfg, name)
+def _widths(value: object, name: str, allow_empty: bool = False) -> tuple[int, ...]:
+    """Layer widths: a tuple (or list) of ints >= 1."""
     if isinstance(value, str) or not isinstance(value, tuple | list):
         raise TypeError(f"AgentConfig.{name} must be a tuple of ints, got {value!r}")
     if not value and not allow_empty:
         raise ValueError(f"AgentConfig.{name} must list at least one width")
-    for w in value:
-        if isinstance(w, bool) or not isinstance(w, int | np.integer) or w < 1:
-            raise ValueError(f"AgentConfig.{name} must hold positive ints, got {value!r}")
+    if not all(is_int(w) and w >= 1 for w in value):
+        raise ValueError(f"AgentConfig.{name} must hold positive ints, got {value!r}")
     return tuple(int(w) for w in value)
-
-
-def _choice(cfg: AgentConfig, name: str, allowed: tuple) -> None:
-    value = getattr(cfg, name)
-    if value not in allowed:
-        raise ValueError(f"AgentConfig.{name} must be one of {allowed}, got {value!r}")

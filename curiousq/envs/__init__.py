@@ -7,7 +7,7 @@ drawing functions and gymnasium inside :func:`gymnasium_env`.
 from curiousq.envs.draw import draw_map, save_map_png
 from curiousq.envs.generate import random_map
 from curiousq.envs.gridmap import Cell, GridMap, path_length
-from curiousq.envs.gridworld import DEFAULT_REWARDS, CellPath, GridWorld, Rewards, compass_angle
+from curiousq.envs.gridworld import CellPath, GridWorld, compass_angle, preset_max_steps
 from curiousq.envs.gym_adapter import ENV_ID, gymnasium_env, register_gymnasium
 from curiousq.envs.moves import (
     MOVE_NAMES,
@@ -21,15 +21,24 @@ from curiousq.envs.moves import (
     neighbours,
     reachable_mask,
 )
+from curiousq.envs.settings import (
+    DEFAULT_REWARDS,
+    IMPROVED_REWARDS,
+    PAPER_REWARDS,
+    Rewards,
+    WorldSettings,
+)
 from curiousq.envs.shipped import list_maps, load_map
 from curiousq.envs.spaces import Box, Discrete
 
 __all__ = [
     "DEFAULT_REWARDS",
     "ENV_ID",
+    "IMPROVED_REWARDS",
     "MOVES_4",
     "MOVES_8",
     "MOVE_NAMES",
+    "PAPER_REWARDS",
     "Box",
     "Cell",
     "CellPath",
@@ -37,6 +46,7 @@ __all__ = [
     "GridMap",
     "GridWorld",
     "Rewards",
+    "WorldSettings",
     "bfs_path",
     "bfs_steps",
     "can_move",
@@ -49,6 +59,7 @@ __all__ = [
     "moves",
     "neighbours",
     "path_length",
+    "preset_max_steps",
     "random_map",
     "reachable_mask",
     "register_gymnasium",

@@ -15,12 +15,12 @@ import numpy as np
 
 from curiousq.envs.gridmap import GridMap
 from curiousq.envs.moves import reachable_mask
-from curiousq.validate import check_nbytes
+from curiousq.validate import check_nbytes, finite_number, is_int, positive_int
 
 
 def _as_size(size: object) -> tuple[int, int]:
     def ok(v: object) -> bool:
-        return isinstance(v, int | np.integer) and not isinstance(v, bool | np.bool_) and v >= 1
+        return is_int(v) and v >= 1  # type: ignore[operator]
 
     if ok(size):
         shape = (int(size), int(size))  # type: ignore[call-overload]
@@ -92,24 +92,14 @@ def random_map(
     True
     """
     rows, cols = _as_size(size)
-    if isinstance(obstacle_ratio, bool) or not isinstance(
-        obstacle_ratio, int | float | np.integer | np.floating
-    ):
-        raise TypeError(f"obstacle_ratio must be a number in [0, 1), got {obstacle_ratio!r}")
-    if not 0.0 <= float(obstacle_ratio) < 1.0:
-        raise ValueError(f"obstacle_ratio must be in [0, 1), got {obstacle_ratio}")
-    if (
-        isinstance(connectivity, bool)
-        or not isinstance(connectivity, int | np.integer)
-        or connectivity not in (4, 8)
-    ):
+    ratio = finite_number(obstacle_ratio, "obstacle_ratio", low=0, high=1, high_open=True)
+    if not is_int(connectivity) or connectivity not in (4, 8):
         raise ValueError(f"connectivity must be 4 or 8, got {connectivity!r}")
-    if isinstance(max_tries, bool) or not isinstance(max_tries, int) or max_tries < 1:
-        raise ValueError(f"max_tries must be an integer >= 1, got {max_tries!r}")
+    max_tries = positive_int(max_tries, "max_tries")
     if isinstance(seed, np.random.Generator):
         rng = seed
-    elif isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0:
-        rng = np.random.default_rng(int(seed))
+    elif is_int(seed) and seed >= 0:  # type: ignore[operator]
+        rng = np.random.default_rng(int(seed))  # type: ignore[call-overload]
     else:
         raise TypeError(f"seed must be a non-negative int or a numpy Generator, got {seed!r}")
     # the grid, the candidate cells (int64), the picks and the search's distances (int64)
@@ -122,7 +112,7 @@ def random_map(
         (rows - 1, cols - 1) if goal is None else goal,
     )
     s, g = probe.start, probe.goal
-    n_obstacles = round(float(obstacle_ratio) * rows * cols)
+    n_obstacles = round(ratio * rows * cols)
     # every cell index but the start's and the goal's, in order (as an array: no Python loop)
     others_arr = np.delete(
         np.arange(rows * cols, dtype=np.int64), [s[0] * cols + s[1], g[0] * cols + g[1]]

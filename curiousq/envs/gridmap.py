@@ -33,23 +33,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from curiousq.validate import is_int
+
 Cell = tuple[int, int]
 
 _CHARS = {"#", ".", "S", "G", "M"}
-
-
-def _as_cell(value: object, name: str, shape: tuple[int, int]) -> Cell:
-    try:
-        r, c = value  # type: ignore[misc]
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a (row, col) pair of integers, got {value!r}") from None
-    for v in (r, c):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer):
-            raise TypeError(f"{name} must be a (row, col) pair of integers, got {value!r}")
-    cell = (int(r), int(c))
-    if not (0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]):
-        raise ValueError(f"{name} {cell} is outside the map of shape {shape}")
-    return cell
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,16 +89,15 @@ class GridMap:
         grid = grid.copy()
         grid.flags.writeable = False
         object.__setattr__(self, "obstacles", grid)
-        shape = grid.shape
-        start = _as_cell(self.start, "start", shape)
-        goal = _as_cell(self.goal, "goal", shape)
+        start = self.as_cell(self.start, "start")
+        goal = self.as_cell(self.goal, "goal")
         if grid[start]:
             raise ValueError(f"start {start} is on an obstacle")
         if grid[goal]:
             raise ValueError(f"goal {goal} is on an obstacle")
         if start == goal:
             raise ValueError(f"start and goal must differ, both are {start}")
-        moving = tuple(_as_cell(m, f"moving[{i}]", shape) for i, m in enumerate(self.moving))
+        moving = tuple(self.as_cell(m, f"moving[{i}]") for i, m in enumerate(self.moving))
         if len(set(moving)) != len(moving):
             raise ValueError(f"moving obstacles must start on distinct cells, got {moving}")
         for i, m in enumerate(moving):
@@ -137,6 +124,23 @@ class GridMap:
     def obstacle_ratio(self) -> float:
         """Share of cells that are static obstacles."""
         return float(self.obstacles.mean())
+
+    def as_cell(self, value: object, name: str = "cell") -> Cell:
+        """``value`` as a ``(row, col)`` pair of ints on the map (free or not).
+
+        Raises ``TypeError`` (not a pair of integers) or ``ValueError`` (off
+        the map), naming the argument ``name``.
+        """
+        try:
+            r, c = value  # type: ignore[misc]
+        except (TypeError, ValueError):
+            r = c = None
+        if not (is_int(r) and is_int(c)):
+            raise TypeError(f"{name} must be a (row, col) pair of integers, got {value!r}")
+        cell, shape = (int(r), int(c)), self.obstacles.shape  # type: ignore[arg-type]
+        if not (0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]):
+            raise ValueError(f"{name} {cell} is outside the map of shape {shape}")
+        return cell
 
     def free_cells(self) -> list[Cell]:
         """All free cells of the static map, row by row."""

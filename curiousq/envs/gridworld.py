@@ -4,76 +4,38 @@ The robot occupies one free cell of a :class:`~curiousq.envs.gridmap.GridMap`
 and moves one cell per step (4 or 8 moves, the rules of
 :mod:`curiousq.envs.moves`). The episode *terminates* at the goal (and, with
 ``collision="end"``, on a collision) and is *truncated* after ``max_steps``.
-Truncation is never termination.
+Truncation is never termination. How the world behaves besides the map is one
+:class:`~curiousq.envs.settings.WorldSettings`.
 
-Conventions used below
-----------------------
-- Cells are ``(row, col)``; row 0 is the northern edge.
-- Angles are compass angles: measured from north, clockwise, in
-  ``(-pi, pi]`` (east = +pi/2, west = -pi/2, south = pi).
-- ``"paper"`` observation (paper section 4.1, "the coordinate information of
-  state S and the angle between GMR and the north direction"), every entry in
-  ``[-1, 1]``::
+Cells are ``(row, col)``, row 0 the northern edge. Angles are compass angles:
+from north, clockwise, in ``(-pi, pi]`` (east = +pi/2, west = -pi/2). The
+``"paper"`` observation has every entry in ``[-1, 1]``::
 
-      x     = 2 (col + 0.5) / cols - 1      # west edge -1, east edge +1
-      y     = 1 - 2 (row + 0.5) / rows      # south edge -1, north edge +1
-      angle = theta / pi                    # theta a compass angle
+    x     = 2 (col + 0.5) / cols - 1      # west edge -1, east edge +1
+    y     = 1 - 2 (row + 0.5) / rows      # south edge -1, north edge +1
+    angle = theta / pi                    # theta a compass angle
 
-  where ``theta`` is, with ``angle="goal"``, the bearing from the robot to the
-  goal (0 at the goal itself) or, with ``angle="heading"``, the direction of
-  the robot's last move (attempted moves count: the robot turns, then bumps;
-  0 = north after ``reset``). NOTES.md section 5 explains why both exist.
-- Rewards (:class:`Rewards`) of one step from ``s`` with move ``a`` to ``s'``::
-
-      r = step * len(a) + goal * [s' is the goal] + collision * [collided]
-          + shaping * (shaping_gamma * Phi(s') - Phi(s))
-
-  with ``len(a)`` = 1 or sqrt 2, ``Phi(s) = -(number of moves from s to the
-  goal)`` (breadth-first search on the static map, in the env's motion model)
-  and ``Phi = 0`` at a terminal ``s'``. This is potential-based shaping
-  (Ng, Harada & Russell 1999): with ``shaping_gamma`` equal to the agent's
-  discount it leaves the optimal policy unchanged.
+where ``theta`` is the bearing from the robot to the goal (``angle="goal"``,
+0 at the goal itself) or the direction of the robot's last attempted move
+(``angle="heading"``, 0 = north after ``reset``). The reward is in
+:mod:`curiousq.envs.settings`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from curiousq.envs.gridmap import Cell, GridMap
 from curiousq.envs.moves import MOVE_NAMES, MOVES_4, bfs_steps, can_move, move_cost, moves
+from curiousq.envs.settings import Rewards, WorldSettings
 from curiousq.envs.spaces import Box, Discrete
-from curiousq.validate import check_nbytes
+from curiousq.validate import integer, non_negative_int
 
-OBSERVATIONS = ("paper", "index", "coords")
-ANGLES = ("goal", "heading")
-SENSING = (None, "flags", "window")
-COLLISIONS = ("stay", "end")
-RENDER_MODES = (None, "rgb_array")
 CELL_PIXELS = 8  # side of one cell in render()'s image
-
-
-def _is_int(value: object) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
-
-
-def _is_real(value: object) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
-        value, bool | np.bool_
-    )
-
-
-def _probability(value: object, name: str) -> float:
-    if not _is_real(value):
-        raise TypeError(f"{name} must be a number in [0, 1], got {value!r}")
-    p = float(value)  # type: ignore[arg-type]
-    if not 0.0 <= p <= 1.0:
-        raise ValueError(f"{name} must be in [0, 1], got {p}")
-    return p
 
 
 def compass_angle(d_row: float, d_col: float) -> float:
@@ -89,51 +51,16 @@ def compass_angle(d_row: float, d_col: float) -> float:
     return math.atan2(d_col, -d_row)
 
 
-@dataclass(frozen=True)
-class Rewards:
-    """Reward of one step (the formula is in the module docstring).
+def preset_max_steps(grid_map: GridMap) -> int:
+    """Episode length of :meth:`GridWorld.paper` and :meth:`.improved`: ``4 (rows + cols)``.
 
-    Parameters
-    ----------
-    goal : float
-        Added when the robot reaches the goal; the paper's +500.
-    collision : float
-        Added when a move hits an obstacle (static or moving) or the border;
-        the paper's -50.
-    step : float
-        Added on every step, times the move's length (1, or sqrt 2 for a
-        diagonal), e.g. ``-1.0`` to make shorter paths pay. Default 0 (the
-        paper names no step cost).
-    shaping : float
-        Weight of the potential-based distance shaping; 0 turns it off.
-    shaping_gamma : float in [0, 1]
-        The discount inside the shaping term. Set it to the agent's gamma to
-        keep the optimal policy exactly; with 1.0 the term is plain progress
-        (``+shaping`` per move closer to the goal).
-
-    Examples
-    --------
-    >>> Rewards(step=-1.0).goal
-    500.0
+    About four times a shortest path (160 steps on 20x20): long enough to
+    detour, short enough that random early episodes do not dominate.
     """
-
-    goal: float = 500.0
-    collision: float = -50.0
-    step: float = 0.0
-    shaping: float = 0.0
-    shaping_gamma: float = 1.0
-
-    def __post_init__(self) -> None:
-        for name in ("goal", "collision", "step", "shaping", "shaping_gamma"):
-            value = getattr(self, name)
-            if not _is_real(value) or not math.isfinite(value):
-                raise TypeError(f"Rewards.{name} must be a finite number, got {value!r}")
-            object.__setattr__(self, name, float(value))
-        if not 0.0 <= self.shaping_gamma <= 1.0:
-            raise ValueError(f"Rewards.shaping_gamma must be in [0, 1], got {self.shaping_gamma}")
-
-
-DEFAULT_REWARDS = Rewards()
+    if not isinstance(grid_map, GridMap):
+        raise TypeError(f"grid_map must be a GridMap, got {type(grid_map).__name__}")
+    rows, cols = grid_map.shape
+    return 4 * (rows + cols)
 
 
 class CellPath(Sequence):
@@ -180,51 +107,15 @@ class GridWorld:
     ----------
     grid_map : GridMap
         Static obstacles, start, goal and the start cells of moving obstacles.
-    connectivity : {4, 8}
-        Actions 0 N, 1 E, 2 S, 3 W (and 4 NE, 5 SE, 6 SW, 7 NW with 8; a
-        diagonal may not cut an obstacle's corner).
-    observation : {"paper", "index", "coords"}
-        ``"paper"``: ``(x, y, angle)`` scaled to ``[-1, 1]`` (module
-        docstring); ``"index"``: the cell index ``row * cols + col`` as
-        ``numpy.int64`` (for tabular agents); ``"coords"``: ``(row, col)``
-        as floats.
-    angle : {"goal", "heading"}
-        Which compass angle the ``"paper"`` observation carries.
-    sensing : {None, "flags", "window"}
-        Appended to a ``"paper"`` or ``"coords"`` observation: ``"flags"``
-        gives one entry per action, 1 where that move is blocked (border,
-        static or moving obstacle, corner rule); ``"window"`` gives the
-        ``(2 R + 1)^2`` occupancy square around the robot, row-major, 1 =
-        obstacle, and off the map counts as obstacle.
-    window_radius : int >= 1
-        ``R`` of the window.
-    rewards : Rewards
-    collision : {"stay", "end"}
-        On a collision the robot stays where it is and gets
-        ``rewards.collision``; ``"stay"`` (default) lets the episode go on,
-        ``"end"`` terminates it.
-    max_steps : int or None
-        Truncate after this many steps; default ``4 * rows * cols``.
-    random_start : float in [0, 1]
-        Probability that ``reset`` starts the robot on a uniformly random free
-        cell from which the goal is reachable (not the goal, not a moving
-        obstacle) instead of the map's start.
-    moving_obstacles : None, int or sequence of cells
-        ``None``: one moving obstacle per ``M`` cell of the map. An int
-        ``k``: ``k`` of them, on the map's ``M`` cells first and the rest on
-        distinct random free cells drawn at each ``reset``. A sequence: start
-        cells given explicitly.
-    move_every : int >= 1
-        Every moving obstacle makes one random N/E/S/W move after every
-        ``move_every``-th step, never onto the robot, the goal, a static
-        obstacle, another moving obstacle or off the map (it stays when no
-        move is legal).
-    slip : float in [0, 1]
-        Probability that the chosen action is replaced by a uniformly random
-        action (possibly the same one).
-    render_mode : {None, "rgb_array"}
-    dtype : numpy float dtype
-        float64 (default) or float32, for vector observations.
+    settings : WorldSettings, optional
+        Everything else (default ``WorldSettings()``).
+    **changes
+        Fields of :class:`~curiousq.envs.settings.WorldSettings` to change,
+        e.g. ``GridWorld(m, sensing="flags", slip=0.1)``.
+
+    The settings, with ``max_steps`` filled in, are ``env.settings``; each
+    field is also an attribute (``env.connectivity``, ``env.rewards``, ...).
+    :meth:`paper` and :meth:`improved` build the two named set-ups.
 
     Examples
     --------
@@ -238,91 +129,51 @@ class GridWorld:
     ((0, 1), 0.0, False)
     >>> env.transition((1, 2), 2)  # south from (1, 2) reaches the goal
     ((2, 2), 500.0, True, False)
+    >>> GridWorld.improved(m).observation_space.shape  # (x, y, angle) + 4 blocked flags
+    (7,)
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(
-        self,
-        grid_map: GridMap,
-        *,
-        connectivity: int = 4,
-        observation: str = "paper",
-        angle: str = "goal",
-        sensing: str | None = None,
-        window_radius: int = 2,
-        rewards: Rewards = DEFAULT_REWARDS,
-        collision: str = "stay",
-        max_steps: int | None = None,
-        random_start: float = 0.0,
-        moving_obstacles: int | Sequence[Sequence[int]] | None = None,
-        move_every: int = 1,
-        slip: float = 0.0,
-        render_mode: str | None = None,
-        dtype: type | np.dtype = np.float64,
+        self, grid_map: GridMap, settings: WorldSettings | None = None, **changes: Any
     ) -> None:
         if not isinstance(grid_map, GridMap):
             raise TypeError(f"grid_map must be a GridMap, got {type(grid_map).__name__}")
-        if not _is_int(connectivity) or connectivity not in (4, 8):
-            raise ValueError(f"connectivity must be 4 or 8, got {connectivity!r}")
-        for name, value, allowed in (
-            ("observation", observation, OBSERVATIONS),
-            ("angle", angle, ANGLES),
-            ("sensing", sensing, SENSING),
-            ("collision", collision, COLLISIONS),
-            ("render_mode", render_mode, RENDER_MODES),
-        ):
-            if value not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-        if observation == "index" and sensing is not None:
-            # A Discrete cell index cannot carry an appended vector, and on the
-            # static map the flags are a function of the cell anyway.
-            raise ValueError('sensing needs observation "paper" or "coords", not "index"')
-        if not _is_int(window_radius) or window_radius < 1:
-            raise ValueError(f"window_radius must be an integer >= 1, got {window_radius!r}")
-        if sensing == "window":  # every observation holds (2R + 1)^2 floats, the window as many
-            check_nbytes(16 * (2 * int(window_radius) + 1) ** 2, f"window_radius={window_radius}")
-        if not isinstance(rewards, Rewards):
-            raise TypeError(f"rewards must be a Rewards instance, got {type(rewards).__name__}")
+        if settings is None:
+            settings = WorldSettings()
+        elif not isinstance(settings, WorldSettings):
+            raise TypeError(f"settings must be a WorldSettings, got {type(settings).__name__}")
+        settings = settings.replace(**changes)
         rows, cols = grid_map.shape
-        if max_steps is None:
-            max_steps = 4 * rows * cols
-        if not _is_int(max_steps) or max_steps < 1:
-            raise ValueError(f"max_steps must be None or an integer >= 1, got {max_steps!r}")
-        if not _is_int(move_every) or move_every < 1:
-            raise ValueError(f"move_every must be an integer >= 1, got {move_every!r}")
-        try:
-            dtype = np.dtype(dtype)
-        except TypeError:
-            raise TypeError(f"dtype must be float32 or float64, got {dtype!r}") from None
-        if dtype not in (np.float32, np.float64):
-            raise ValueError(f"dtype must be float32 or float64, got {dtype}")
-
+        if settings.max_steps is None:
+            settings = settings.replace(max_steps=4 * rows * cols)
+        self.settings: WorldSettings = settings
         self.grid_map = grid_map
-        self.connectivity = int(connectivity)
-        self.observation = observation
-        self.angle = angle
-        self.sensing = sensing
-        self.window_radius = int(window_radius)
-        self.rewards = rewards
-        self.collision = collision
-        self.max_steps = int(max_steps)
-        self.random_start = _probability(random_start, "random_start")
-        self.move_every = int(move_every)
-        self.slip = _probability(slip, "slip")
-        self.render_mode = render_mode
-        self.dtype = dtype
+        self.connectivity: int = settings.connectivity
+        self.observation: str = settings.observation
+        self.angle: str = settings.angle
+        self.sensing: str | None = settings.sensing
+        self.window_radius: int = settings.window_radius
+        self.rewards: Rewards = settings.rewards
+        self.collision: str = settings.collision
+        self.max_steps: int = settings.max_steps  # type: ignore[assignment]
+        self.random_start: float = settings.random_start
+        self.move_every: int = settings.move_every
+        self.slip: float = settings.slip
+        self.render_mode: str | None = settings.render_mode
+        self.dtype: np.dtype = settings.dtype
         self._moves = moves(self.connectivity)
 
         # Moves to the goal from every cell (-1: the goal is unreachable).
         self._goal_steps = bfs_steps(grid_map.obstacles, grid_map.goal, self.connectivity)
         reachable = self._goal_steps >= 0
-        if rewards.shaping != 0.0 and not reachable[grid_map.start]:
+        if self.rewards.shaping != 0.0 and not reachable[grid_map.start]:
             raise ValueError("shaping needs a map on which the goal is reachable from the start")
         self._start_cells = [
             (int(r), int(c)) for r, c in np.argwhere(reachable) if (r, c) != grid_map.goal
         ]
-        self._fixed_moving, self._n_random_moving = self._parse_moving(moving_obstacles)
+        self._fixed_moving, self._n_random_moving = self._place_moving(settings.moving_obstacles)
 
         self.action_space = Discrete(len(self._moves))
         self.observation_space = self._make_observation_space()
@@ -335,26 +186,40 @@ class GridWorld:
         self._moving: list[Cell] = []
         self._occupied = grid_map.obstacles.copy()  # static + moving obstacles
 
+    @classmethod
+    def paper(cls, grid_map: GridMap, **changes: Any) -> GridWorld:
+        """The paper's environment on ``grid_map`` (:meth:`WorldSettings.paper`).
+
+        Episodes are truncated after ``4 (rows + cols)`` steps, as in the
+        agents' presets; ``changes`` change any field.
+        """
+        return cls(grid_map, WorldSettings.paper(max_steps=preset_max_steps(grid_map)), **changes)
+
+    @classmethod
+    def improved(cls, grid_map: GridMap, **changes: Any) -> GridWorld:
+        """The ``improved`` preset's environment on ``grid_map`` (:meth:`WorldSettings.improved`).
+
+        Episodes are truncated after ``4 (rows + cols)`` steps; ``changes``
+        change any field.
+        """
+        return cls(
+            grid_map, WorldSettings.improved(max_steps=preset_max_steps(grid_map)), **changes
+        )
+
     # -- set-up helpers -----------------------------------------------------
-    def _parse_moving(self, spec: object) -> tuple[tuple[Cell, ...], int]:
+    def _place_moving(self, spec: int | tuple[Cell, ...] | None) -> tuple[tuple[Cell, ...], int]:
         """Split ``moving_obstacles`` into fixed start cells and a count of random ones."""
         m = self.grid_map
         if spec is None:
             return m.moving, 0
-        if _is_int(spec):
-            k = int(spec)  # type: ignore[arg-type]
+        if isinstance(spec, int):
             room = len(m.free_cells()) - 2
-            if not 0 <= k <= room:
-                raise ValueError(f"moving_obstacles must be between 0 and {room}, got {k}")
-            fixed = m.moving[:k]
-            return fixed, k - len(fixed)
-        if isinstance(spec, str) or not isinstance(spec, Sequence | np.ndarray):
-            raise TypeError(
-                f"moving_obstacles must be None, an int or a sequence of cells, got {spec!r}"
-            )
-        # GridMap validates the cells (on the map, free, not start/goal, distinct).
-        cells = GridMap(m.obstacles, m.start, m.goal, tuple(map(tuple, spec))).moving
-        return cells, 0
+            if spec > room:
+                raise ValueError(f"moving_obstacles must be between 0 and {room}, got {spec}")
+            fixed = m.moving[:spec]
+            return fixed, spec - len(fixed)
+        # GridMap checks the cells (on the map, free, not start/goal, distinct).
+        return GridMap(m.obstacles, m.start, m.goal, spec).moving, 0
 
     def _make_observation_space(self) -> Box | Discrete:
         rows, cols = self.grid_map.shape
@@ -431,49 +296,24 @@ class GridWorld:
             raise TypeError(f"np_random must be a numpy.random.Generator, got {type(rng).__name__}")
         self._rng = rng
 
-    def _check_cell(self, cell: object, name: str = "cell") -> Cell:
-        rows, cols = self.grid_map.shape
-        try:
-            r, c = cell  # type: ignore[misc]
-        except (TypeError, ValueError):
-            raise TypeError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
-        if not (_is_int(r) and _is_int(c)):
-            raise TypeError(f"{name} must be a (row, col) pair of integers, got {cell!r}")
-        if not (0 <= r < rows and 0 <= c < cols):
-            raise ValueError(
-                f"{name} {(int(r), int(c))} is outside the map of shape {(rows, cols)}"
-            )
-        return int(r), int(c)
-
-    def _check_action(self, action: object) -> int:
+    def _action(self, action: object) -> int:
         if isinstance(action, np.ndarray) and action.shape == ():
             action = action[()]
-        if not _is_int(action):
-            raise TypeError(
-                f"action must be an integer in [0, {self.n_actions}), got {action!r} "
-                f"of type {type(action).__name__}"
-            )
-        a = int(action)  # type: ignore[arg-type]
-        if not 0 <= a < self.n_actions:
-            raise ValueError(f"action must be in [0, {self.n_actions}), got {a}")
-        return a
+        return integer(action, "action", minimum=0, maximum=len(self._moves) - 1)
 
     def cell_index(self, cell: Sequence[int]) -> int:
         """Index ``row * cols + col`` of a cell (the ``"index"`` observation)."""
-        r, c = self._check_cell(cell)
+        r, c = self.grid_map.as_cell(cell)
         return r * self.grid_map.shape[1] + c
 
     def index_cell(self, index: int) -> Cell:
         """The cell of an index: the inverse of :meth:`cell_index`."""
-        if not _is_int(index):
-            raise TypeError(f"index must be an integer, got {index!r}")
-        if not 0 <= index < self.n_cells:
-            raise ValueError(f"index must be in [0, {self.n_cells}), got {index}")
-        return divmod(int(index), self.grid_map.shape[1])
+        index = integer(index, "index", minimum=0, maximum=self.n_cells - 1)
+        return divmod(index, self.grid_map.shape[1])
 
     def goal_distance(self, cell: Sequence[int]) -> int:
         """Moves from ``cell`` to the goal on the static map (-1 if unreachable)."""
-        return int(self._goal_steps[self._check_cell(cell)])
+        return int(self._goal_steps[self.grid_map.as_cell(cell)])
 
     # -- the model ------------------------------------------------------------
     def _potential(self, cell: Cell) -> float:
@@ -496,12 +336,14 @@ class GridWorld:
         obstacles : bool array of the map's shape, optional
             Occupancy to move on; default the static map.
         """
-        cell = self._check_cell(cell)
+        cell = self.grid_map.as_cell(cell)
         if self.grid_map.obstacles[cell]:
             raise ValueError(f"cell {cell} is a static obstacle")
-        a = self._check_action(action)
-        move = self._moves[a]
         grid = self.grid_map.obstacles if obstacles is None else obstacles
+        return self._transition(cell, self._action(action), grid)
+
+    def _transition(self, cell: Cell, a: int, grid: np.ndarray) -> tuple[Cell, float, bool, bool]:
+        move = self._moves[a]
         collided = not can_move(grid, cell, move)
         nxt = cell if collided else (cell[0] + move[0], cell[1] + move[1])
         reached = nxt == self.grid_map.goal
@@ -525,7 +367,10 @@ class GridWorld:
         current heading unless ``heading`` (radians, compass) is given.
         Always a new array.
         """
-        r, c = self._check_cell(cell)
+        return self._observe(self.grid_map.as_cell(cell), heading)
+
+    def _observe(self, cell: Cell, heading: float | None = None) -> np.ndarray:
+        r, c = cell
         rows, cols = self.grid_map.shape
         if self.observation == "index":
             return np.int64(r * cols + c)  # type: ignore[return-value]
@@ -581,9 +426,7 @@ class GridWorld:
             the map's start (otherwise ``random_start`` decides).
         """
         if seed is not None:
-            if not _is_int(seed) or seed < 0:
-                raise ValueError(f"seed must be None or a non-negative integer, got {seed!r}")
-            self._rng = np.random.default_rng(int(seed))
+            self._rng = np.random.default_rng(non_negative_int(seed, "seed"))
         rng = self.np_random
         options = {} if options is None else options
         if not isinstance(options, Mapping):
@@ -595,7 +438,7 @@ class GridWorld:
             )
         fixed = set(self._fixed_moving)
         if "start" in options:
-            start = self._check_cell(options["start"], "options['start']")
+            start = self.grid_map.as_cell(options["start"], "options['start']")
             if self.grid_map.obstacles[start] or start == self.grid_map.goal or start in fixed:
                 raise ValueError(
                     f"options['start'] {start} must be a free cell, not the goal "
@@ -632,7 +475,7 @@ class GridWorld:
         self._steps = 0
         self._done = False
         self._path = [start]
-        return self.observe(start), self._info()
+        return self._observe(start), self._info()
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Take one action: ``(observation, reward, terminated, truncated, info)``.
@@ -646,13 +489,13 @@ class GridWorld:
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the episode has ended; call reset()")
-        a = self._check_action(action)
+        a = self._action(action)
         rng = self.np_random
         slipped = False
         if self.slip > 0.0 and rng.random() < self.slip:
             slipped = True
             a = int(rng.integers(self.n_actions))
-        nxt, reward, terminated, collided = self.transition(self._cell, a, obstacles=self._occupied)
+        nxt, reward, terminated, collided = self._transition(self._cell, a, self._occupied)
         self._heading = compass_angle(*self._moves[a])
         self._cell = nxt
         self._steps += 1
@@ -663,7 +506,7 @@ class GridWorld:
         self._done = terminated or truncated
         info = self._info()
         info.update(collided=collided, action=a, slipped=slipped)
-        return self.observe(nxt), reward, terminated, truncated, info
+        return self._observe(nxt), reward, terminated, truncated, info
 
     def _move_obstacles(self, rng: np.random.Generator) -> None:
         """Each moving obstacle in turn makes one random legal N/E/S/W move."""

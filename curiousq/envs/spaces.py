@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from curiousq.validate import is_int, positive_int
+
 
 class Discrete:
     """The integers ``0, 1, ..., n - 1``.
@@ -33,9 +35,7 @@ class Discrete:
     """
 
     def __init__(self, n: int, seed: int | None = None) -> None:
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-            raise ValueError(f"n must be a positive integer, got {n!r}")
-        self.n = int(n)
+        self.n = positive_int(n, "n")
         self.shape: tuple[int, ...] = ()
         self.dtype = np.dtype(np.int64)
         self.np_random = np.random.default_rng(seed)
@@ -52,9 +52,7 @@ class Discrete:
         """True for an integer (Python or NumPy, not bool) in ``[0, n)``."""
         if isinstance(x, np.ndarray) and x.shape == ():
             x = x[()]
-        if isinstance(x, bool | np.bool_) or not isinstance(x, int | np.integer):
-            return False
-        return 0 <= int(x) < self.n
+        return is_int(x) and 0 <= int(x) < self.n  # type: ignore[call-overload]
 
     def __contains__(self, x: object) -> bool:
         return self.contains(x)

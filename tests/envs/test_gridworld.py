@@ -7,7 +7,19 @@ import math
 import numpy as np
 import pytest
 
-from curiousq.envs import GridMap, GridWorld, Rewards, bfs_steps, compass_angle, moves
+from curiousq.envs import (
+    IMPROVED_REWARDS,
+    PAPER_REWARDS,
+    GridMap,
+    GridWorld,
+    Rewards,
+    WorldSettings,
+    bfs_steps,
+    compass_angle,
+    load_map,
+    moves,
+    preset_max_steps,
+)
 
 SMALL = "S..#\n.#..\n...G\n"  # 3 x 4, one obstacle inside, one in the corner
 OPEN = "...\n.S.\n..G\n"  # 3 x 3 open map, start in the middle
@@ -143,7 +155,7 @@ def test_shaping_with_discount():
 def test_rewards_validation():
     with pytest.raises(TypeError, match="goal"):
         Rewards(goal="500")
-    with pytest.raises(TypeError, match="step"):
+    with pytest.raises(ValueError, match="step"):
         Rewards(step=float("nan"))
     with pytest.raises(ValueError, match="shaping_gamma"):
         Rewards(shaping_gamma=1.5)
@@ -430,11 +442,11 @@ def test_render_rgb_array():
         (dict(sensing="lidar"), ValueError, "sensing"),
         (dict(observation="index", sensing="flags"), ValueError, "sensing"),
         (dict(window_radius=0), ValueError, "window_radius"),
-        (dict(window_radius=1.5), ValueError, "window_radius"),
+        (dict(window_radius=1.5), TypeError, "window_radius"),
         (dict(rewards={"goal": 1}), TypeError, "rewards"),
         (dict(collision="bounce"), ValueError, "collision"),
         (dict(max_steps=0), ValueError, "max_steps"),
-        (dict(max_steps=10.0), ValueError, "max_steps"),
+        (dict(max_steps=10.0), TypeError, "max_steps"),
         (dict(random_start=1.5), ValueError, "random_start"),
         (dict(random_start="yes"), TypeError, "random_start"),
         (dict(slip=-0.1), ValueError, "slip"),
@@ -446,6 +458,10 @@ def test_render_rgb_array():
         (dict(moving_obstacles=[(1, 1)]), ValueError, "obstacle"),
         (dict(moving_obstacles=[(0, 0)]), ValueError, "start"),
         (dict(render_mode="human"), ValueError, "render_mode"),
+        (dict(moving_obstacles=[(0, 1.5)]), TypeError, "moving_obstacles"),
+        (dict(moving_obstacles=[3, 4]), TypeError, "moving_obstacles"),
+        (dict(settings={"slip": 0.1}), TypeError, "settings"),
+        (dict(speed=2), TypeError, "no field"),
         (dict(dtype=np.int32), ValueError, "dtype"),
     ],
 )
@@ -512,3 +528,77 @@ def test_bad_reset_options_and_cells():
     m = GridMap.from_text("S#.\n##.\n..G\n")
     with pytest.raises(ValueError, match="shaping"):
         GridWorld(m, rewards=Rewards(shaping=1.0))
+
+
+# ------------------------------------------------------------------- settings
+def test_keywords_and_settings_build_the_same_world():
+    m = load_map("25x25-moving-1")
+    kwargs = dict(connectivity=8, sensing="flags", slip=0.1, moving_obstacles=3, move_every=2)
+    a = GridWorld(m, **kwargs)
+    b = GridWorld(m, WorldSettings(**kwargs))
+    c = GridWorld(
+        m, WorldSettings(connectivity=8), **{k: v for k, v in kwargs.items() if k != "connectivity"}
+    )
+    assert a.settings == b.settings == c.settings
+    assert a.settings.max_steps == a.max_steps == 4 * 25 * 25  # filled in from the map
+    assert (a.connectivity, a.sensing, a.slip, a.move_every) == (8, "flags", 0.1, 2)
+    runs = []
+    for env in (a, b, c):
+        env.reset(seed=3)
+        runs.append([env.step(t % 8)[:2] for t in range(200)])
+    for run in runs[1:]:
+        for (o1, r1), (o2, r2) in zip(runs[0], run, strict=True):
+            assert r1 == r2 and np.array_equal(o1, o2)
+
+
+def test_settings_are_frozen_checked_and_normalised():
+    s = WorldSettings(
+        connectivity=np.int64(8), dtype="float32", random_start=1, slip=np.float32(0.5)
+    )
+    assert type(s.connectivity) is int and s.dtype == np.dtype(np.float32)
+    assert type(s.random_start) is float and s.slip == 0.5
+    assert WorldSettings(moving_obstacles=np.array([[1, 2], [3, 4]])).moving_obstacles == (
+        (1, 2),
+        (3, 4),
+    )
+    assert hash(s) == hash(
+        WorldSettings(connectivity=8, dtype=np.float32, random_start=1.0, slip=0.5)
+    )
+    with pytest.raises(AttributeError):
+        s.slip = 0.0
+    assert s.replace() is s
+    assert s.replace(slip=0.25).slip == 0.25 and s.slip == 0.5
+    with pytest.raises(TypeError, match="no field"):
+        s.replace(speed=1)
+    with pytest.raises(ValueError, match="slip"):
+        s.replace(slip=2.0)
+
+
+def test_named_setups_match_the_agents_presets():
+    from curiousq.agents import make_env
+
+    for name in ("20x20-1", "25x25-moving-2"):
+        m = load_map(name)
+        assert GridWorld.paper(m).settings == make_env("paper", m).settings
+        assert GridWorld.improved(m).settings == make_env("improved", m).settings
+    m = load_map("20x20-1")
+    paper = WorldSettings.paper()
+    assert (paper.rewards, paper.collision, paper.sensing, paper.random_start) == (
+        PAPER_REWARDS,
+        "end",
+        None,
+        0.0,
+    )
+    improved = WorldSettings.improved(random_start=0.0)
+    assert (improved.rewards, improved.collision, improved.sensing) == (
+        IMPROVED_REWARDS,
+        "stay",
+        "flags",
+    )
+    assert improved.random_start == 0.0
+    assert preset_max_steps(m) == GridWorld.paper(m).max_steps == 160
+    assert GridWorld.improved(m, max_steps=30, connectivity=8).settings == WorldSettings.improved(
+        max_steps=30, connectivity=8
+    )
+    with pytest.raises(TypeError, match="grid_map"):
+        GridWorld.paper("20x20-1")
