@@ -12,6 +12,7 @@ MODULES = [
     "curiousq.envs.moves",
     "curiousq.envs.generate",
     "curiousq.envs.shipped",
+    "curiousq.envs.settings",
     "curiousq.envs.gridworld",
     "curiousq.envs.spaces",
     "curiousq.envs.draw",
