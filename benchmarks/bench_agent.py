@@ -176,7 +176,7 @@ def fused_update_factory(agent):
         g *= h2 > 0
         mlp2_backward([l0, l1], s, h1, g)
         agent.optimizer.step()
-        agent.replay._update_priorities(idx, td)
+        agent.replay.update_priorities_unchecked(idx, td)
         agent.learn_steps += 1
         if agent.learn_steps % cfg.target_replace_iter == 0:
             agent.target.flat_params[...] = agent.online.flat_params

@@ -1,4 +1,4 @@
-"""Benchmark: prioritized sampling with the sum tree vs ``Generator.choice(p=...)``.
+"""Benchmark: prioritized sampling with the sum trees vs ``Generator.choice(p=...)``.
 
 One operation = what a prioritized DQN does to its priorities per learning
 step: draw 64 transitions in proportion to their priorities, then write 64
@@ -9,10 +9,11 @@ of the tree and choice rows. The PER rows put it back.
 
 - ``choice``: ``rng.choice(n, 64, p=prio / prio.sum())`` then ``prio[idx] = new``,
   on the same priorities, timed in the same run (the baseline).
-- ``tree``: ``SumTree.sample(64, rng)`` (stratified) then ``SumTree.update``,
-  the public, validated methods. Also with the defaults: ``find`` on queries
-  built outside the tree (``find`` checks them), and ``sample`` with the
-  unchecked ``_update``, to show what the input checks cost.
+- ``tree``: ``WideSumTree.sample(64, rng)`` (stratified) then
+  ``WideSumTree.update``, the public, validated methods. Also with the
+  defaults: ``find`` on queries built outside the tree (``find`` checks them),
+  and ``sample`` with ``update_unchecked``, to show what the input checks cost.
+- ``binary``: the same with the textbook binary ``SumTree``.
 - ``fused floor``: the same work hand-fused into one function on the tree's
   arrays, without checks, guards or method calls (checked to leave the tree
   exactly as the library does): the most any NumPy version of it could gain.
@@ -21,11 +22,11 @@ of the tree and choice rows. The PER rows put it back.
   checks), with the same path written around ``choice``; their ratio is
   against that choice path.
 
-Also a sweep of the fan-out (2 to 64) and of the root width, with the textbook
-binary tree (``fanout=2, root_width=2``) for reference. Times are medians of
-many repeats, interleaved in rounds so that a busy machine slows every
-variant alike. Goals (issue 5): tree >= 1.5x faster than choice at 2,000, and
->= 100x at 1,000,000.
+Also a sweep of the wide tree's fan-out (2 to 64) and root width. Times are
+medians of many repeats, interleaved in rounds so that a busy machine slows
+every variant alike. Goals: the wide tree >= 1.5x faster than choice at 2,000
+(issue 5); the PER path >= 50x faster than its choice version at 1,000,000
+(issue 15).
 
 Run::
 
@@ -41,7 +42,7 @@ import time
 
 import numpy as np
 
-from curiousq.replay import PrioritizedReplay, SumTree
+from curiousq.replay import PrioritizedReplay, SumTree, WideSumTree
 
 B = 64
 ALPHA, EPS, BETA = 0.6, 1e-6, 0.4
@@ -79,10 +80,11 @@ class PriorityPool:
         return self.rows[self.k]
 
 
-def tree_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool, variant: str = "sample"):
-    """``sample`` + ``update``.
+def tree_op(tree, rng: np.random.Generator, pool: PriorityPool, variant: str = "sample"):
+    """``sample`` + ``update`` on a ``SumTree`` or a ``WideSumTree``.
 
-    ``"find"``: queries built here, checked by ``find``; ``"unchecked"``: ``_update``.
+    ``"find"``: queries built here, checked by ``find``; ``"unchecked"``:
+    ``update_unchecked`` (wide tree only).
     """
     strata = np.arange(B)
 
@@ -94,13 +96,13 @@ def tree_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool, variant
         tree.update(tree.find(q), pool.next())
 
     def op_unchecked():
-        tree._update(tree.sample(B, rng), pool.next())
+        tree.update_unchecked(tree.sample(B, rng), pool.next())
 
     return {"sample": op, "find": op_find, "unchecked": op_unchecked}[variant]
 
 
-def fused_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool):
-    """``sample`` + ``_update`` hand-fused: the floor of what NumPy can do for the same work.
+def fused_op(tree: WideSumTree, rng: np.random.Generator, pool: PriorityPool):
+    """``sample`` + ``update_unchecked`` hand-fused: the floor of what NumPy can do here.
 
     The same array operations on the tree's own arrays (a stratified descent,
     the leaf writes, the parents recomputed, the root's running sum), written
@@ -136,7 +138,7 @@ def fused_op(tree: SumTree, rng: np.random.Generator, pool: PriorityPool):
 
 def check_fused_matches_the_library(n: int, prio: np.ndarray) -> None:
     """The fused op leaves the tree exactly as ``sample`` + ``update`` do (same seed)."""
-    trees = [SumTree(n), SumTree(n)]
+    trees = [WideSumTree(n), WideSumTree(n)]
     pools = [PriorityPool(np.random.default_rng(1)), PriorityPool(np.random.default_rng(1))]
     rngs = [np.random.default_rng(2), np.random.default_rng(2)]
     for tree in trees:
@@ -203,18 +205,21 @@ def main() -> None:
         pool = PriorityPool(rng)
         ops = {"choice": choice_op(prio0.copy(), rng, pool)}
         configs = [(k, 4096) for k in (2, 4, 8, 16, 32, 64)]
-        configs += [(32, r) for r in (32, 1024, 16384)] + [(2, 2)]
+        configs += [(32, r) for r in (32, 1024, 16384)]
         for k, r in configs:
-            tree = SumTree(n, fanout=k, root_width=r)
+            tree = WideSumTree(n, fanout=k, root_width=r)
             tree.update(np.arange(n), prio0)
             ops[f"tree fanout={k} root_width={r} (depth {tree.depth})"] = tree_op(tree, rng, pool)
+        binary = SumTree(n)
+        binary.update(np.arange(n), prio0)
+        ops[f"binary SumTree (depth {binary.depth})"] = tree_op(binary, rng, pool)
 
-        for variant, label in [("find", "own queries through find"), ("unchecked", "_update")]:
-            tree = SumTree(n)
+        for variant, label in [("find", "own queries through find"), ("unchecked", "unchecked")]:
+            tree = WideSumTree(n)
             tree.update(np.arange(n), prio0)
             ops[f"tree defaults, {label}"] = tree_op(tree, rng, pool, variant)
         check_fused_matches_the_library(n, prio0)
-        tree = SumTree(n)
+        tree = WideSumTree(n)
         tree.update(np.arange(n), prio0)
         ops["fused floor (no checks, guards, methods)"] = fused_op(tree, rng, pool)
 

@@ -3,10 +3,14 @@
 Randomness only comes from a `numpy.random.Generator` that is passed in
 (``rng=``) or made from a ``seed``; NumPy's global state is never used, so the
 same seed gives the same bits. This module is at the bottom of the import
-order (like :mod:`curiousq.equations`): any layer may use it.
+order (like :mod:`curiousq.equations`): any layer may use it. A generator's
+state goes into checkpoints with :func:`rng_state_array` and comes back with
+:func:`set_rng_state`.
 """
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 
@@ -28,7 +32,7 @@ def make_rng(
 
     Examples
     --------
-    >>> make_rng(seed=0).integers(100) == make_rng(seed=0).integers(100)
+    >>> int(make_rng(seed=0).integers(100)) == int(make_rng(seed=0).integers(100))
     True
     """
     if rng is not None:
@@ -40,3 +44,38 @@ def make_rng(
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer)):
         raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
     return np.random.default_rng(seed)
+
+
+def rng_state_array(rng: np.random.Generator) -> np.ndarray:
+    """The generator's state as a 0-d string array (JSON), storable in ``.npz``.
+
+    Examples
+    --------
+    >>> rng = make_rng(seed=0)
+    >>> state = rng_state_array(rng)
+    >>> first = rng.random()
+    >>> set_rng_state(rng, state)
+    >>> rng.random() == first
+    True
+    """
+    return np.array(json.dumps(rng.bit_generator.state))
+
+
+def set_rng_state(rng: np.random.Generator, state: object) -> None:
+    """Restore a state saved by :func:`rng_state_array` into ``rng`` (in place).
+
+    Raises
+    ------
+    ValueError
+        ``state`` is not such a state, or is for another kind of bit generator.
+    """
+    try:
+        value = json.loads(str(np.asarray(state)))
+        name = value["bit_generator"]
+    except (ValueError, TypeError, KeyError):
+        raise ValueError("rng_state must be the JSON of a numpy bit generator state") from None
+    if name != type(rng.bit_generator).__name__:
+        raise ValueError(
+            f"rng_state is for a {name} generator, this one is {type(rng.bit_generator).__name__}"
+        )
+    rng.bit_generator.state = value

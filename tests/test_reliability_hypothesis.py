@@ -25,7 +25,7 @@ from curiousq.agents import Agent, AgentConfig, NonFiniteError, make_agent, make
 from curiousq.envs import GridMap, GridWorld, random_map
 from curiousq.nn import Adam, Linear, mlp, soft_update, td_loss
 from curiousq.planners import astar, bfs, dijkstra, pso
-from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer, SumTree
+from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer, SumTree, WideSumTree
 from curiousq.tabular import DoubleQLearning, QLearning
 from curiousq.validate import MEMORY_LIMIT_ENV
 
@@ -173,7 +173,8 @@ TARGETS = {
     ),
     "ReplayBuffer.sample(batch_size)": ((4,), lambda a: _buffer().sample(a), _check_batch),
     "ReplayBuffer.gather(indices)": (([0, 3],), lambda a: _buffer().gather(a), _check_batch),
-    "SumTree(capacity, fanout)": ((10, 4), lambda a, b: SumTree(a, fanout=b), _anything),
+    "SumTree(capacity)": ((10,), SumTree, _anything),
+    "WideSumTree(capacity, fanout)": ((10, 4), lambda a, b: WideSumTree(a, fanout=b), _anything),
     "SumTree.update(indices, priorities)": (
         ([0, 1], [0.5, 1.0]),
         lambda a, b: SumTree(4).update(a, b),

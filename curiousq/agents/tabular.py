@@ -21,7 +21,7 @@ from curiousq.agents.agent import NonFiniteError
 from curiousq.agents.config import AgentConfig
 from curiousq.equations import count_bonus, total_reward
 from curiousq.explore import EpsilonGreedy
-from curiousq.replay.buffer import rng_state_array, set_rng_state
+from curiousq.rng import rng_state_array, set_rng_state
 from curiousq.tabular import DoubleQLearning
 
 

@@ -38,7 +38,7 @@ from curiousq.agents.agent import NonFiniteError
 from curiousq.envs import compass_angle, moves, path_length
 from curiousq.files import atomic_write
 from curiousq.nn.io import load_arrays
-from curiousq.replay.buffer import rng_state_array, set_rng_state
+from curiousq.rng import rng_state_array, set_rng_state
 from curiousq.tabular import reached_goal
 from curiousq.validate import finite_number
 

@@ -2,10 +2,12 @@
 
 - :class:`ReplayBuffer`: preallocated ring buffer, seeded uniform sampling;
   ``sample(B)`` returns a :class:`Batch`.
-- :class:`SumTree`: priorities in the leaves, sums above; batched update and
-  batched prefix-sum descent, with a wide fan-out for speed in NumPy.
+- :class:`SumTree`: the textbook binary sum tree, priorities in the leaves and
+  sums above; batched update, descent and stratified sampling.
+- :class:`WideSumTree`: the same with 32 children per node and a wide root,
+  much faster in NumPy; prioritized replay uses it.
 - :class:`PrioritizedReplay`: proportional prioritized replay (Schaul et al.
-  2016) over a ``ReplayBuffer`` and a ``SumTree``; ``sample(B)`` returns
+  2016) over a ``ReplayBuffer`` and a ``WideSumTree``; ``sample(B)`` returns
   ``(batch, indices, weights)``, then ``update_priorities(indices, td_errors)``.
 - :func:`priority`, :func:`importance_weights`, :func:`annealed_beta`: the
   formulas on their own, to test other implementations against.
@@ -19,12 +21,14 @@ from curiousq.replay.prioritized import (
     priority,
 )
 from curiousq.replay.sumtree import SumTree
+from curiousq.replay.wide_sumtree import WideSumTree
 
 __all__ = [
     "Batch",
     "PrioritizedReplay",
     "ReplayBuffer",
     "SumTree",
+    "WideSumTree",
     "annealed_beta",
     "importance_weights",
     "priority",

@@ -33,15 +33,20 @@ one code path in an agent use :meth:`ReplayBuffer.sample_indices` and
 
 from __future__ import annotations
 
-import json
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-from curiousq.replay.sumtree import as_indices
-from curiousq.rng import make_rng
-from curiousq.validate import check_nbytes
+from curiousq.rng import make_rng, rng_state_array, set_rng_state
+from curiousq.validate import (
+    check_nbytes,
+    finite_number,
+    index_array,
+    integer,
+    is_int,
+    positive_int,
+)
 
 _DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _FIELDS = ("obs", "action", "reward", "next_obs", "terminated")
@@ -78,32 +83,10 @@ def check_batch_size(batch_size: object, row_bytes: int = 64) -> int:
     A batch larger than :data:`LARGE_BATCH` is also checked against the
     memory (:func:`curiousq.validate.check_nbytes`), at ``row_bytes`` per row.
     """
-    if isinstance(batch_size, bool) or not isinstance(batch_size, int | np.integer):
-        raise TypeError(f"batch_size must be an integer, got {batch_size!r}")
-    if batch_size < 1:
-        raise ValueError(f"batch_size must be >= 1, got {batch_size}")
+    batch_size = positive_int(batch_size, "batch_size")
     if batch_size > LARGE_BATCH:
-        check_nbytes(int(batch_size) * row_bytes, f"a batch of batch_size={batch_size}")
-    return int(batch_size)
-
-
-def rng_state_array(rng: np.random.Generator) -> np.ndarray:
-    """The generator's state as a 0-d string array (JSON), storable in ``.npz``."""
-    return np.array(json.dumps(rng.bit_generator.state))
-
-
-def set_rng_state(rng: np.random.Generator, state: object) -> None:
-    """Restore a state saved by :func:`rng_state_array` into ``rng`` (in place)."""
-    try:
-        value = json.loads(str(np.asarray(state)))
-        name = value["bit_generator"]
-    except (ValueError, TypeError, KeyError):
-        raise ValueError("rng_state must be the JSON of a numpy bit generator state") from None
-    if name != type(rng.bit_generator).__name__:
-        raise ValueError(
-            f"rng_state is for a {name} generator, this one is {type(rng.bit_generator).__name__}"
-        )
-    rng.bit_generator.state = value
+        check_nbytes(batch_size * row_bytes, f"a batch of batch_size={batch_size}")
+    return batch_size
 
 
 class ReplayBuffer:
@@ -149,11 +132,7 @@ class ReplayBuffer:
         seed: int | None = None,
         rng: np.random.Generator | None = None,
     ):
-        if isinstance(capacity, bool) or not isinstance(capacity, int | np.integer):
-            raise TypeError(f"capacity must be an integer, got {capacity!r}")
-        if capacity < 1:
-            raise ValueError(f"capacity must be >= 1, got {capacity}")
-        self.capacity = int(capacity)
+        self.capacity = positive_int(capacity, "capacity")
         self.obs_shape = _as_shape(obs_shape)
         try:
             self.dtype = np.dtype(dtype)
@@ -223,18 +202,10 @@ class ReplayBuffer:
         o2 = _as_obs(next_obs, "next_obs", self.obs_shape, self.dtype, batch=False)
         if isinstance(action, np.ndarray) and action.ndim == 0:
             action = action[()]
-        if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
-            raise TypeError(f"action must be an integer, got {action!r}")
-        if action < 0:
-            raise ValueError(f"action must be >= 0, got {action}")
+        integer(action, "action", minimum=0)
         if isinstance(reward, np.ndarray) and reward.ndim == 0:
             reward = reward[()]
-        if isinstance(reward, bool | np.bool_) or not isinstance(
-            reward, int | float | np.integer | np.floating
-        ):
-            raise TypeError(f"reward must be a real number, got {reward!r}")
-        if not math.isfinite(reward):
-            raise ValueError(f"reward must be finite, got {reward}")
+        finite_number(reward, "reward")  # the value stored is reward itself
         if not isinstance(terminated, bool | np.bool_):
             raise TypeError(f"terminated must be a bool, got {terminated!r}")
 
@@ -347,7 +318,7 @@ class ReplayBuffer:
 
     def gather(self, indices: object) -> Batch:
         """The transitions in the given filled slots, as a :class:`Batch` (copies)."""
-        return self._gather(as_indices(indices, "indices", self._size))
+        return self._gather(index_array(indices, "indices", self._size))
 
     def _gather(self, idx: np.ndarray) -> Batch:
         # take(axis=0) copies the same rows as self._obs[idx], about three times faster
@@ -467,14 +438,12 @@ class ReplayBuffer:
 
 
 def _as_shape(obs_shape: object) -> tuple[int, ...]:
-    shape = (obs_shape,) if isinstance(obs_shape, int | np.integer) else obs_shape
+    shape = (obs_shape,) if is_int(obs_shape) else obs_shape
     try:
         shape = tuple(shape)  # type: ignore[arg-type]
     except TypeError:
         raise TypeError(f"obs_shape must be an int or a tuple of ints, got {obs_shape!r}") from None
-    if any(isinstance(s, bool) or not isinstance(s, int | np.integer) or s < 1 for s in shape):
-        raise ValueError(f"obs_shape must hold positive integers, got {obs_shape!r}")
-    return tuple(int(s) for s in shape)
+    return tuple(positive_int(s, "obs_shape entry") for s in shape)
 
 
 def _as_obs(

@@ -20,35 +20,23 @@ $$p_i = (|\delta_i| + \epsilon)^\alpha, \qquad
   is annealed linearly from ``beta_start`` (0.4) to 1 over ``beta_steps``
   calls of ``sample``: at ``beta = 1`` the correction is exact.
 
-Normalising the weights (``normalize``)
----------------------------------------
-``"batch"`` (default): divide by the largest weight in the batch, as Dopamine
-does. Every batch then has one weight of exactly 1; the weights only scale
-updates down, by an amount that does not depend on transitions outside the
-batch, and it costs nothing extra. The price: the normalising factor
-depends on the batch drawn, so at ``beta = 1`` the correction is exact only
-up to a factor that varies from batch to batch.
+Normalising the weights (``normalize``): ``"batch"`` (default, as
+Dopamine) divides by the largest weight in the batch; ``"buffer"`` (as
+OpenAI Baselines) by the largest weight possible in the buffer,
+``(N P_min)^-beta``, with ``P_min`` kept by a min-tree; ``"none"`` returns
+the raw ``(N P(i))^-beta``. ``docs/guide/replay.md`` compares them.
 
-``"buffer"``: divide by the largest weight any stored transition could get,
-``(N P_min)^-beta``, with ``P_min`` the smallest probability in the buffer
-(kept by a min-tree), as OpenAI Baselines does. Each weight is then a fixed
-function of its own priority, so at ``beta = 1`` the expected weighted
-gradient is the uniform-replay gradient times one constant: the exact
-correction. The price: a single transition learned perfectly (``delta = 0``,
-so ``p = eps^alpha``) makes ``P_min`` tiny and shrinks every weight. On the
-Blind-Cliffwalk chains of ``notebooks/05_prioritized_replay.ipynb``, where
-terminal transitions are learned exactly, buffer normalisation with
-``eps = 1e-6`` needed 2 to 20 times more updates than batch normalisation,
-and more than uniform replay on the shortest chains; ``eps = 1e-2`` helped on
-short chains only. That measurement decided the default.
-
-``"none"``: the raw ``(N P(i))^-beta``, whose expectation under ``P`` is 1 at
-``beta = 1``.
+Sum tree: :class:`~curiousq.replay.wide_sumtree.WideSumTree`, not the binary
+:class:`~curiousq.replay.SumTree`. Both find the same slots, but they add the
+priorities in another order, so the total (hence ``P(i)`` and the weights)
+can differ in the last bit, and every stored result was made with the wide
+tree; it is also several times faster at large capacities.
 
 Return convention: :meth:`PrioritizedReplay.sample` returns
 ``(batch, indices, weights)``; feed the batch's TD errors back with
-``update_priorities(indices, td_errors)``. ``ReplayBuffer.sample`` returns
-the batch alone.
+``update_priorities(indices, td_errors)`` (checked), or
+``update_priorities_unchecked`` from a learning step whose TD errors are known
+to be finite. ``ReplayBuffer.sample`` returns the batch alone.
 """
 
 from __future__ import annotations
@@ -58,39 +46,23 @@ import math
 import numpy as np
 
 from curiousq.replay.buffer import Batch, ReplayBuffer, check_batch_size
-from curiousq.replay.sumtree import DEFAULT_FANOUT, DEFAULT_ROOT_WIDTH, SumTree, as_indices
+from curiousq.replay.wide_sumtree import DEFAULT_FANOUT, DEFAULT_ROOT_WIDTH, WideSumTree
+from curiousq.validate import finite_number, float_array, index_array, one_of, positive_int
 
 NORMALIZE = ("batch", "buffer", "none")
 
 
-def _check_unit(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise TypeError(f"{name} must be a real number in [0, 1], got {value!r}")
-    if not 0.0 <= value <= 1.0:  # also False for NaN
-        raise ValueError(f"{name} must lie in [0, 1], got {value}")
-    return float(value)
+def _unit(value: object, name: str) -> float:
+    return finite_number(value, name, low=0.0, high=1.0)
 
 
-def _check_eps(eps: object) -> float:
-    if isinstance(eps, bool) or not isinstance(eps, int | float | np.integer | np.floating):
-        raise TypeError(f"eps must be a positive real number, got {eps!r}")
-    if not (math.isfinite(eps) and eps > 0):
-        raise ValueError(f"eps must be finite and > 0, got {eps}")
-    return float(eps)
+def _positive(value: object, name: str) -> float:
+    return finite_number(value, name, low=0.0, low_open=True)
 
 
-def _as_td_errors(td_errors: object, shape: tuple[int, ...]) -> np.ndarray:
-    try:
-        td = np.asarray(td_errors, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"td_errors must be an array of floats, got {td_errors!r}") from None
-    if td.ndim == 0 and shape == (1,):
-        td = td.reshape(1)
-    if td.shape != shape:
-        raise ValueError(f"td_errors must have the shape of indices {shape}, got {td.shape}")
-    if not np.all(np.isfinite(td)):
-        raise ValueError("td_errors must be finite, got NaN or inf")
-    return td
+def _priority(td_errors: np.ndarray, alpha: float, eps: float) -> np.ndarray:
+    """``(|delta| + eps) ** alpha``: the one place the priority is computed."""
+    return (np.abs(td_errors) + eps) ** alpha
 
 
 def priority(td_errors: object, alpha: float = 0.6, eps: float = 1e-6) -> np.ndarray:
@@ -115,10 +87,9 @@ def priority(td_errors: object, alpha: float = 0.6, eps: float = 1e-6) -> np.nda
     >>> priority([0.0, -1.0, 3.0], alpha=0.5, eps=1.0).tolist()
     [1.0, 1.4142135623730951, 2.0]
     """
-    alpha = _check_unit(alpha, "alpha")
-    eps = _check_eps(eps)
-    td = _as_td_errors(td_errors, np.shape(td_errors))
-    return (np.abs(td) + eps) ** alpha
+    alpha = _unit(alpha, "alpha")
+    eps = _positive(eps, "eps")
+    return _priority(float_array(td_errors, "td_errors"), alpha, eps)
 
 
 def importance_weights(
@@ -141,7 +112,7 @@ def importance_weights(
     normalize : {"batch", "buffer", "none"}, default "batch"
         Divide by the largest weight in this batch, by the largest possible
         weight in the buffer (needs ``min_probability``), or not at all (see
-        the module docstring for why ``"batch"`` is the default).
+        ``docs/guide/replay.md`` for why ``"batch"`` is the default).
     min_probability : float, optional
         Smallest ``P`` in the buffer, for ``normalize="buffer"``.
 
@@ -157,11 +128,9 @@ def importance_weights(
     >>> importance_weights([0.5, 0.25], size=3, beta=1.0, normalize="buffer", min_probability=0.25)
     array([0.5, 1. ])
     """
-    beta = _check_unit(beta, "beta")
-    if normalize not in NORMALIZE:
-        raise ValueError(f"normalize must be one of {NORMALIZE}, got {normalize!r}")
-    if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 1:
-        raise ValueError(f"size must be a positive integer, got {size!r}")
+    beta = _unit(beta, "beta")
+    one_of(normalize, "normalize", NORMALIZE)
+    size = positive_int(size, "size")
     probs = np.asarray(probabilities, dtype=np.float64)
     if probs.size and not (np.all(probs > 0) and np.all(probs <= 1)):
         raise ValueError("probabilities must lie in (0, 1]")
@@ -172,7 +141,7 @@ def importance_weights(
             )
         if probs.size and probs.min() < min_probability:
             raise ValueError("min_probability is larger than a sampled probability")
-    return _weights(probs, int(size), beta, normalize, min_probability)
+    return _weights(probs, size, beta, normalize, min_probability)
 
 
 def _weights(
@@ -198,7 +167,7 @@ def annealed_beta(step: int, beta_start: float = 0.4, beta_steps: int = 100_000)
 
 
 class PrioritizedReplay:
-    """Proportional prioritized replay over a :class:`ReplayBuffer` and a :class:`SumTree`.
+    """Proportional prioritized replay over a :class:`ReplayBuffer` and a :class:`WideSumTree`.
 
     Parameters
     ----------
@@ -217,7 +186,7 @@ class PrioritizedReplay:
     normalize : {"batch", "buffer", "none"}, default "batch"
         How the weights are normalised (see the module docstring).
     fanout, root_width : int
-        Shape of the sum tree (see :class:`SumTree`).
+        Shape of the sum tree (see :class:`WideSumTree`).
     dtype : float32 or float64, default float64
         Storage type of observations and rewards, and type of the weights.
     seed : int, optional; rng : numpy.random.Generator, optional
@@ -227,7 +196,7 @@ class PrioritizedReplay:
     ----------
     buffer : ReplayBuffer
         Owns the transitions.
-    tree : SumTree
+    tree : WideSumTree
         Priorities ``p_i = (|delta_i| + eps)^alpha``; empty slots have 0.
     max_priority : float
         Largest priority given so far (1.0 before any update); new
@@ -262,19 +231,13 @@ class PrioritizedReplay:
         seed: int | None = None,
         rng: np.random.Generator | None = None,
     ):
-        self.alpha = _check_unit(alpha, "alpha")
-        self.beta_start = _check_unit(beta_start, "beta_start")
-        if isinstance(beta_steps, bool) or not isinstance(beta_steps, int | np.integer):
-            raise TypeError(f"beta_steps must be an integer, got {beta_steps!r}")
-        if beta_steps < 1:
-            raise ValueError(f"beta_steps must be >= 1, got {beta_steps}")
-        self.beta_steps = int(beta_steps)
-        self.eps = _check_eps(eps)
-        if normalize not in NORMALIZE:
-            raise ValueError(f"normalize must be one of {NORMALIZE}, got {normalize!r}")
-        self.normalize = normalize
+        self.alpha = _unit(alpha, "alpha")
+        self.beta_start = _unit(beta_start, "beta_start")
+        self.beta_steps = positive_int(beta_steps, "beta_steps")
+        self.eps = _positive(eps, "eps")
+        self.normalize = one_of(normalize, "normalize", NORMALIZE)
         self.buffer = ReplayBuffer(capacity, obs_shape, dtype=dtype, seed=seed, rng=rng)
-        self.tree = SumTree(
+        self.tree = WideSumTree(
             self.buffer.capacity, fanout, root_width, track_min=normalize == "buffer"
         )
         self.max_priority = 1.0
@@ -315,7 +278,7 @@ class PrioritizedReplay:
         Same arguments and errors as :meth:`ReplayBuffer.add`.
         """
         i = self.buffer.add(obs, action, reward, next_obs, terminated)
-        self.tree._update(np.array([i]), np.array([self.max_priority]))
+        self.tree.update_unchecked(np.array([i]), np.array([self.max_priority]))
         return i
 
     def add_batch(self, obs, action, reward, next_obs, terminated) -> np.ndarray:
@@ -324,7 +287,7 @@ class PrioritizedReplay:
         Same arguments and errors as :meth:`ReplayBuffer.add_batch`.
         """
         slots = self.buffer.add_batch(obs, action, reward, next_obs, terminated)
-        self.tree._update(slots, np.full(slots.shape, self.max_priority))
+        self.tree.update_unchecked(slots, np.full(slots.shape, self.max_priority))
         return slots
 
     # -------------------------------------------------------------- sampling
@@ -396,13 +359,27 @@ class PrioritizedReplay:
         the new transition gets the old one's priority; with ``capacity`` much
         larger than the number of adds per update this is rare and harmless.
         """
-        idx = as_indices(indices, "indices", len(self))
-        self._update_priorities(idx, _as_td_errors(td_errors, idx.shape))
+        idx = index_array(indices, "indices", len(self))
+        if np.ndim(td_errors) == 0 and idx.shape == (1,):
+            td_errors = [td_errors]
+        td = float_array(td_errors, "td_errors")
+        if td.shape != idx.shape:
+            raise ValueError(
+                f"td_errors must have the shape of indices {idx.shape}, got {td.shape}"
+            )
+        self.update_priorities_unchecked(idx, td)
 
-    def _update_priorities(self, idx: np.ndarray, td_errors: np.ndarray) -> None:
-        """:meth:`update_priorities` of checked slots (int64) and finite TD errors."""
-        p = (np.abs(td_errors) + self.eps) ** self.alpha
-        self.tree._update(idx, p)
+    def update_priorities_unchecked(self, indices: np.ndarray, td_errors: np.ndarray) -> None:
+        """:meth:`update_priorities` without its checks, for a learner's inner loop.
+
+        ``indices`` must be the int64 array :meth:`sample` returned (filled
+        slots) and ``td_errors`` a finite float array of its shape, as a
+        learning step that checked its loss has. Nothing is checked: other
+        input corrupts the priorities silently. Same result, bit for bit, as
+        :meth:`update_priorities` on the same input.
+        """
+        p = _priority(td_errors, self.alpha, self.eps)
+        self.tree.update_unchecked(indices, p)
         if p.size:
             self.max_priority = max(self.max_priority, float(p.max()))
 
@@ -464,7 +441,9 @@ class PrioritizedReplay:
         max_priority, step = float(state["max_priority"]), int(state["step"])
         if not (math.isfinite(max_priority) and max_priority > 0) or step < 0:
             raise ValueError(f"state has max_priority={max_priority}, step={step}")
-        tree = SumTree(self.capacity, self.tree.fanout, self.tree.root_width, self.tree.track_min)
-        tree._update(np.arange(size), prios)
+        tree = WideSumTree(
+            self.capacity, self.tree.fanout, self.tree.root_width, self.tree.track_min
+        )
+        tree.update(np.arange(size), prios)
         self.buffer.load_state_dict(state)  # validates the rest, then writes
         self.tree, self.max_priority, self.step = tree, max_priority, step

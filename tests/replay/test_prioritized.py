@@ -219,7 +219,7 @@ def test_same_seed_same_samples_and_rng_argument():
         ([0, 5], [1.0, 1.0], ValueError, r"\[0, 5\)"),  # slot 5 exists but is empty
         ([-1], [1.0], ValueError, r"\[0, 5\)"),
         ([0.5], [1.0], TypeError, "integers"),
-        ([0], ["big"], TypeError, "floats"),
+        ([0], ["big"], TypeError, "td_errors"),
     ],
 )
 def test_bad_update_priorities_raise_and_change_nothing(indices, td_errors, error, match):
@@ -230,6 +230,19 @@ def test_bad_update_priorities_raise_and_change_nothing(indices, td_errors, erro
     with pytest.raises(error, match=match):
         per.update_priorities(indices, td_errors)
     assert_same_state(before, per.state_dict())
+
+
+def test_unchecked_update_gives_the_bits_of_the_checked_one_and_of_priority():
+    a, b = make_per(50, 80, seed=4), make_per(50, 80, seed=4)
+    for step in range(30):
+        _, ia, _ = a.sample(16)
+        _, ib, _ = b.sample(16)
+        td = np.random.default_rng(step).standard_normal(16) * 10.0 ** (step % 7 - 3)
+        a.update_priorities(ia, td)
+        b.update_priorities_unchecked(ib, td)
+        assert_same_state(a.state_dict(), b.state_dict())
+    last = ia.size - 1 - np.unique(ia[::-1], return_index=True)[1]  # each slot's last write
+    np.testing.assert_array_equal(a.tree.get(ia[last]), priority(td, alpha=0.6, eps=1e-6)[last])
 
 
 def test_negative_td_errors_are_fine_and_use_the_absolute_value():

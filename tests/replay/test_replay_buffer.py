@@ -226,7 +226,7 @@ def test_bad_sampling_requests():
         ({"capacity": 0, "obs_shape": 1}, ValueError),
         ({"capacity": 3.0, "obs_shape": 1}, TypeError),
         ({"capacity": 3, "obs_shape": (0,)}, ValueError),
-        ({"capacity": 3, "obs_shape": "a"}, ValueError),
+        ({"capacity": 3, "obs_shape": "a"}, TypeError),
         ({"capacity": 3, "obs_shape": 1.5}, TypeError),
         ({"capacity": 3, "obs_shape": 1, "dtype": np.int32}, TypeError),
         ({"capacity": 3, "obs_shape": 1, "dtype": "nonsense"}, TypeError),

@@ -1,3 +1,5 @@
+"""The textbook binary SumTree (the wide tree has tests/replay/test_wide_sumtree.py)."""
+
 import doctest
 import math
 
@@ -10,39 +12,20 @@ from replay_stats import chi_square_p_value
 import curiousq.replay.sumtree as sumtree_module
 from curiousq.replay import SumTree
 
-# Shapes: (capacity, fanout, root_width), with depths 0 to 5, capacities that
-# are and are not powers of the fan-out.
-SHAPES = [
-    (1, 2, 2),
-    (5, 2, 2),
-    (8, 2, 2),
-    (32, 32, 32),
-    (33, 32, 32),
-    (1024, 32, 32),
-    (1000, 4, 4),
-    (100, 3, 5),
-    (2000, 32, 4096),
-    (70_000, 16, 64),
-]
+# Capacities that are and are not powers of two, depths 0 to 17.
+CAPACITIES = [1, 2, 5, 8, 33, 1000, 2000, 70_000, 100_003]
 
 
 def check_invariants(tree: SumTree) -> None:
-    """Every inner node is the sum (and min) of its children; padding is empty."""
-    levels = tree._levels
-    for d in range(1, tree.depth + 1):
-        parent_values = levels[d - 1].reshape(-1)
-        rows = levels[d].shape[0]
-        # Recomputed, not accumulated: equal to the last bit to the row's sum.
-        np.testing.assert_array_equal(parent_values[:rows], levels[d].sum(axis=1))
-        # ...and to the exact sum within rounding.
-        for j in range(rows):
-            assert parent_values[j] == pytest.approx(math.fsum(levels[d][j]), rel=1e-13, abs=0)
-        assert np.all(parent_values[rows:] == 0.0)
-        if tree.track_min:
-            np.testing.assert_array_equal(
-                tree._mins[d - 1].reshape(-1)[:rows], tree._mins[d].min(axis=1)
-            )
-    leaves = levels[-1].reshape(-1)
+    """Every inner node is the sum (and min) of its two children; padding is empty."""
+    sums, first = tree._sums, tree._first_leaf
+    nodes = np.arange(1, first)
+    # Recomputed, not accumulated: equal to the last bit to the children's sum.
+    np.testing.assert_array_equal(sums[nodes], sums[2 * nodes] + sums[2 * nodes + 1])
+    if tree.track_min:
+        mins = tree._mins
+        np.testing.assert_array_equal(mins[nodes], np.minimum(mins[2 * nodes], mins[2 * nodes + 1]))
+    leaves = sums[first:]
     assert np.all(leaves[tree.capacity :] == 0.0)
     assert tree.total == pytest.approx(math.fsum(leaves), rel=1e-12, abs=0)
     if tree.track_min:
@@ -56,36 +39,33 @@ def check_queries_land_on_valid_leaves(tree: SumTree, queries) -> None:
     assert got.dtype == np.int64 and got.shape == (len(queries),)
     assert np.all(got < tree.capacity)
     assert np.all(leaves[got] > 0), "returned a leaf of priority 0"
-    # The returned leaf's interval [sum(leaf[:i]), sum(leaf[:i+1])) holds q,
-    # up to rounding; math.fsum gives the exactly rounded sums.
+    # The leaf's interval [sum(p[:i]), sum(p[:i+1])) holds q, up to rounding.
     slack = tree.total * 1e-12
     for q, i in zip(queries, got, strict=True):
         assert math.fsum(leaves[:i]) - slack <= q <= math.fsum(leaves[: i + 1]) + slack
 
 
-@pytest.mark.parametrize(("capacity", "fanout", "root_width"), SHAPES)
-def test_find_matches_a_brute_force_search(capacity, fanout, root_width):
+@pytest.mark.parametrize("capacity", CAPACITIES)
+def test_find_matches_a_brute_force_search(capacity):
     rng = np.random.default_rng(capacity)
-    tree = SumTree(capacity, fanout, root_width, track_min=True)
+    tree = SumTree(capacity, track_min=True)
     values = rng.random(capacity) * (rng.random(capacity) < 0.7)  # about 30 % zeros
     values[rng.integers(capacity)] = 0.5  # at least one positive leaf
     tree.update(np.arange(capacity), values)
     check_invariants(tree)
     q = rng.random(2000) * tree.total
-    # searchsorted on the float cumsum is the reference away from boundaries.
+    # searchsorted on the cumsum is the reference away from boundaries
     want = np.searchsorted(np.cumsum(values), q, side="right")
     got = tree.find(q)
-    agree = got == want
-    assert agree.mean() > 0.999
+    assert (got == want).mean() > 0.999
     assert np.all(values[got] > 0)
 
 
-@pytest.mark.parametrize(("capacity", "fanout", "root_width"), SHAPES)
-def test_edges_zero_total_and_just_below_total(capacity, fanout, root_width):
+@pytest.mark.parametrize("capacity", CAPACITIES)
+def test_edges_zero_total_and_just_below_total(capacity):
     rng = np.random.default_rng(1)
-    tree = SumTree(capacity, fanout, root_width)
-    # Only the first `filled` leaves are positive, as in a replay buffer
-    # that has not wrapped yet; the rest and the padding are 0.
+    tree = SumTree(capacity)
+    # Only the first leaves are positive, as in a replay buffer not yet full.
     filled = max(1, capacity // 3)
     tree.update(np.arange(filled), rng.random(filled) + 1e-3)
     total = tree.total
@@ -97,90 +77,68 @@ def test_edges_zero_total_and_just_below_total(capacity, fanout, root_width):
     check_queries_land_on_valid_leaves(tree, queries)
 
 
-def test_query_at_total_skips_trailing_zero_leaves_at_every_level():
-    # Leaves 0..3 positive, everything after (including whole subtrees) zero.
-    tree = SumTree(64, fanout=2, root_width=2)
+def test_query_at_total_skips_trailing_zero_leaves_and_subtrees():
+    tree = SumTree(64)
     tree.update([0, 1, 2, 3], [1.0, 2.0, 0.0, 0.0])
     assert tree.find([tree.total, 2.9999999999999996, 1.0, 0.999]).tolist() == [1, 1, 1, 0]
 
 
-def test_ascending_queries_at_the_total_are_guarded_too():
-    # sample() tells the descent its queries are sorted; the root's guard then
-    # reads the last query's child. A last query at the total must still land
-    # on the last positive leaf, with trailing zero leaves and subtrees.
-    for capacity, fanout, root_width in [(64, 2, 2), (2000, 32, 4096), (5000, 16, 64)]:
-        tree = SumTree(capacity, fanout, root_width)
-        tree.update(np.arange(capacity // 2), np.linspace(1.0, 2.0, capacity // 2))
-        total = tree.total
-        q = np.array([0.0, total / 3, np.nextafter(total, 0.0), total])
-        got = tree._find(q, ascending=True)
-        np.testing.assert_array_equal(got, tree.find(q))
-        assert got[-1] == capacity // 2 - 1
-
-
 def test_guard_survives_inner_sums_that_drifted_from_the_leaves():
-    # Simulate float drift: inner nodes a little larger than the sum of their
-    # children, so a query can pass every child's prefix sum. The guard must
-    # still return a positive leaf inside the filled range.
+    # Inner nodes a little larger than the sum of their children, so that a
+    # query can pass both children: the walk must still end on a positive leaf.
     rng = np.random.default_rng(2)
-    for capacity, fanout, root_width in [(1000, 4, 4), (70_000, 16, 64), (33, 32, 32)]:
-        tree = SumTree(capacity, fanout, root_width)
+    for capacity in (33, 1000, 70_000):
+        tree = SumTree(capacity)
         filled = capacity - 7
-        tree.update(np.arange(filled), rng.random(filled) * (rng.random(filled) < 0.5) + 0.0)
+        tree.update(np.arange(filled), rng.random(filled) * (rng.random(filled) < 0.5))
         tree.update([0], [1.0])
-        for level in tree._levels[:-1]:
-            level[level > 0] *= 1 + 1e-6  # inner values only: leaves keep theirs
-        tree._root_prefix_stale = True
+        inner = tree._sums[: tree._first_leaf]
+        inner[inner > 0] *= 1 + 1e-6
         total = tree.total
         q = np.concatenate([[total, np.nextafter(total, 0)], rng.random(500) * total])
         got = tree.find(q)
-        leaves = np.array(tree.leaves)
-        assert np.all(leaves[got] > 0)
+        assert np.all(np.array(tree.leaves)[got] > 0)
         assert np.all(got < filled)
 
 
 def test_huge_dynamic_range_still_gives_valid_leaves():
-    tree = SumTree(200, fanout=4, root_width=4)
+    tree = SumTree(200)
     values = np.where(np.arange(200) % 2 == 0, 1e15, 1e-15)
     values[150:] = 0.0
     tree.update(np.arange(200), values)
     check_invariants(tree)
-    rng = np.random.default_rng(3)
-    q = np.concatenate(
-        [[0.0, tree.total, np.nextafter(tree.total, 0)], rng.random(300) * tree.total]
-    )
-    got = tree.find(q)
-    assert np.all(values[got] > 0)
+    total = tree.total
+    q = np.concatenate([[0.0, total, np.nextafter(total, 0)], np.linspace(0, total, 300)])
+    assert np.all(values[tree.find(q)] > 0)
 
 
 def test_repeated_index_last_value_wins_and_no_negative_zero():
-    tree = SumTree(10, fanout=2, root_width=2)
+    tree = SumTree(10)
     tree.update([3, 3, 5, 3], [1.0, 2.0, 4.0, 7.0])
     assert tree.get([3, 5]).tolist() == [7.0, 4.0]
     assert tree.total == 11.0
     tree.update([3], [-0.0])
     assert math.copysign(1.0, tree.get(3)[0]) == 1.0  # stored as +0.0
     assert tree.total == 4.0
+    tree.update(5, 2.5)  # a scalar index and value
+    assert tree.total == 2.5
 
 
 def test_rebuild_from_leaves_is_bit_identical_to_the_update_history():
-    # Checkpoints store only the leaves; the rebuilt tree must equal the
-    # original to the last bit so that sampling resumes identically.
     rng = np.random.default_rng(4)
-    for capacity, fanout, root_width in [(70_000, 16, 64), (2000, 32, 4096), (1000, 3, 4)]:
-        tree = SumTree(capacity, fanout, root_width, track_min=True)
+    for capacity in (1000, 2000, 70_000):
+        tree = SumTree(capacity, track_min=True)
         for _ in range(300):
             idx = rng.integers(0, capacity, size=rng.integers(1, 80))
             tree.update(idx, rng.exponential(size=idx.size) ** 3)
-        rebuilt = SumTree(capacity, fanout, root_width, track_min=True)
+        rebuilt = SumTree(capacity, track_min=True)
         rebuilt.update(np.arange(capacity), np.array(tree.leaves))
-        for a, b in zip(tree._levels + tree._mins, rebuilt._levels + rebuilt._mins, strict=True):
-            np.testing.assert_array_equal(a, b)
-        assert tree.total == rebuilt.total
+        np.testing.assert_array_equal(tree._sums, rebuilt._sums)
+        np.testing.assert_array_equal(tree._mins, rebuilt._mins)
 
 
 def test_min_tracks_the_smallest_positive_priority():
-    tree = SumTree(50, fanout=3, root_width=3, track_min=True)
+    tree = SumTree(50, track_min=True)
     assert tree.min == math.inf
     tree.update([4, 10, 20], [3.0, 0.5, 2.0])
     assert tree.min == 0.5
@@ -200,26 +158,42 @@ def test_leaves_view_is_read_only():
     ("indices", "values", "error", "match"),
     [
         ([0, 1], [1.0, -0.5], ValueError, ">= 0"),
+        ([0, 1], [1.0, -5e-324], ValueError, ">= 0"),
         ([0, 1], [1.0, np.nan], ValueError, "finite"),
         ([0, 1], [np.inf, 1.0], ValueError, "finite"),
         ([0, 1], [1.0], ValueError, "shape"),
         ([0, 10], [1.0, 1.0], ValueError, r"\[0, 10\)"),
         ([-1], [1.0], ValueError, r"\[0, 10\)"),
+        (np.array([2**63 + 5], dtype=np.uint64), [1.0], ValueError, r"\[0, 10\)"),
         ([0.0], [1.0], TypeError, "integers"),
         ([True], [1.0], TypeError, "integers"),
         ([[0, 1]], [[1.0, 1.0]], ValueError, "1-D"),
-        ([0], ["x"], TypeError, "floats"),
+        ([0], ["x"], TypeError, "values"),
     ],
 )
 def test_bad_updates_raise_and_leave_the_tree_unchanged(indices, values, error, match):
-    tree = SumTree(10, fanout=2, root_width=2, track_min=True)
+    tree = SumTree(10, track_min=True)
     tree.update([1, 2], [1.0, 2.0])
-    before = [a.copy() for a in tree._levels + tree._mins]
+    before = tree._sums.copy(), tree._mins.copy()
     with pytest.raises(error, match=match):
         tree.update(indices, values)
-    for a, b in zip(before, tree._levels + tree._mins, strict=True):
-        np.testing.assert_array_equal(a, b)
-    assert tree.total == 3.0
+    np.testing.assert_array_equal(before[0], tree._sums)
+    np.testing.assert_array_equal(before[1], tree._mins)
+
+
+def test_extreme_but_valid_priorities_and_queries():
+    top = np.finfo(np.float64).max
+    SumTree(4).update([0, 1, 2, 3], [0.0, 5e-324, 1.0, top / 4])
+    tree = SumTree(4)
+    tree.update([0, 1, 2], [0.0, 2.5, 0.5])  # total 3.0
+    assert tree.find([0.0, 2.5, 3.0]).tolist() == [1, 2, 2]
+    for bad in (np.nextafter(3.0, 4.0), -5e-324, np.nan, np.inf):
+        with pytest.raises(ValueError, match="prefix_sums"):
+            tree.find([0.0, bad])
+    tree = SumTree(4)
+    tree.update([0, 1], [-0.0, 5e-324])  # -0.0 is stored as 0.0, a subnormal is kept
+    assert tree.find([-0.0, 0.0, 5e-324]).tolist() == [1, 1, 1]
+    assert np.signbit(tree.leaves).tolist() == [False] * 4
 
 
 def test_bad_queries_raise():
@@ -228,7 +202,7 @@ def test_bad_queries_raise():
         tree.find([0.0])
     tree.update([0], [2.0])
     for bad in ([-0.1], [2.0000001], [np.nan], [[1.0]]):
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError, match="prefix_sums"):
             tree.find(bad)
 
 
@@ -237,8 +211,7 @@ def test_bad_queries_raise():
     [
         ({"capacity": 0}, ValueError),
         ({"capacity": 2.0}, TypeError),
-        ({"capacity": 4, "fanout": 1}, ValueError),
-        ({"capacity": 4, "root_width": 1}, ValueError),
+        ({"capacity": True}, TypeError),
         ({"capacity": 4, "track_min": 1}, TypeError),
     ],
 )
@@ -248,24 +221,17 @@ def test_bad_construction(kwargs, error):
 
 
 def test_depth_is_the_number_of_levels_below_the_root():
-    assert SumTree(4096).depth == 0  # the root's children are the leaves
-    assert SumTree(4097).depth == 1
-    assert SumTree(1_000_000).depth == 2  # 977 root children, 31,250 leaf rows
-    assert SumTree(1_000_000, fanout=2, root_width=2).depth == 19
-    assert [lv.shape for lv in SumTree(1_000_000)._levels] == [(977,), (977, 32), (31250, 32)]
+    assert [SumTree(n).depth for n in (1, 2, 3, 4, 5, 1024, 1025)] == [0, 1, 2, 2, 3, 10, 11]
+    assert SumTree(1_000_000).depth == 20
+    assert SumTree(5)._sums.shape == (16,)  # 8 leaves in heap order, node 0 unused
 
 
 # ------------------------------------------------------------------ sample
-@pytest.mark.parametrize(
-    ("capacity", "fanout", "root_width"),
-    [(7, 32, 4096), (33, 32, 32), (1000, 4, 4), (2000, 32, 4096), (5000, 16, 64)],
-)
+@pytest.mark.parametrize("capacity", [7, 33, 1000, 2000])
 @pytest.mark.parametrize("stratified", [True, False])
-def test_sample_frequencies_match_the_priorities_chi_square(
-    capacity, fanout, root_width, stratified
-):
+def test_sample_frequencies_match_the_priorities_chi_square(capacity, stratified):
     rng = np.random.default_rng(capacity)
-    tree = SumTree(capacity, fanout, root_width)
+    tree = SumTree(capacity)
     p = rng.uniform(0.1, 3.0, capacity) * (rng.random(capacity) < 0.8)  # some zeros
     p[0] = 1.0
     tree.update(np.arange(capacity), p)
@@ -284,8 +250,8 @@ def test_sample_frequencies_match_the_priorities_chi_square(
 
 def test_stratified_sample_puts_one_draw_in_each_segment():
     # Equal priorities and as many draws as leaves: segment b holds exactly leaf b.
-    for capacity, fanout, root_width in [(64, 32, 4096), (64, 4, 4), (300, 3, 5)]:
-        tree = SumTree(capacity, fanout, root_width)
+    for capacity in (64, 300):
+        tree = SumTree(capacity)
         tree.update(np.arange(capacity), np.full(capacity, 0.5))
         for seed in range(5):
             got = tree.sample(capacity, np.random.default_rng(seed))
@@ -293,15 +259,13 @@ def test_stratified_sample_puts_one_draw_in_each_segment():
 
 
 def test_sample_is_the_descent_of_its_documented_queries():
-    tree = SumTree(5000, 16, 64)
+    tree = SumTree(5000)
     tree.update(np.arange(5000), np.random.default_rng(0).random(5000))
     for stratified in (True, False):
         got = tree.sample(50, np.random.default_rng(7), stratified=stratified)
         u = np.random.default_rng(7).random(50)
         q = (np.arange(50) + u) * (tree.total / 50) if stratified else u * tree.total
         np.testing.assert_array_equal(got, tree.find(q))
-        again = tree.sample(50, np.random.default_rng(7), stratified=stratified)
-        np.testing.assert_array_equal(got, again)  # same seed, same leaves
 
 
 def test_sample_refuses_bad_arguments_and_an_empty_tree():
@@ -321,35 +285,7 @@ def test_sample_refuses_bad_arguments_and_an_empty_tree():
     assert tree.sample(4, rng).tolist() == [3, 3, 3, 3]
 
 
-def test_checks_of_indices_priorities_and_queries_at_their_edges():
-    # negatives and huge unsigned values are out of range
-    for bad in ([-1], [np.iinfo(np.int64).min], np.array([2**63 + 5], dtype=np.uint64), [10]):
-        with pytest.raises(ValueError, match=r"\[0, 10\)"):
-            sumtree_module.as_indices(bad, "indices", 10)
-    np.testing.assert_array_equal(sumtree_module.as_indices([0, 9], "indices", 10), [0, 9])
-
-    top = np.finfo(np.float64).max
-    SumTree(4).update([0, 1, 2, 3], [0.0, 5e-324, 1.0, top])  # every finite value >= 0
-    for bad in (-5e-324, -1.0, -np.inf, np.inf, np.nan, -np.nan):
-        with pytest.raises(ValueError, match="priorities"):
-            SumTree(4).update([0, 1], [1.0, bad])
-    tree = SumTree(4)
-    tree.update([0, 1, 2], [0.0, 2.5, 0.5])  # total 3.0
-    tree.find([0.0, 2.5, 3.0])
-    for bad in (np.nextafter(3.0, 4.0), -5e-324, np.nan, np.inf):
-        with pytest.raises(ValueError, match="prefix_sums"):
-            tree.find([0.0, bad])
-    tree = SumTree(4)
-    tree.update([0, 1], [-0.0, 5e-324])  # -0.0 is stored as 0.0, a subnormal is kept
-    assert tree.find([-0.0, 0.0, 5e-324]).tolist() == [1, 1, 1]  # -0.0 is the query 0
-    assert np.signbit(tree.leaves).tolist() == [False] * 4
-    assert tree.leaves[1] == 5e-324
-
-
 # ----------------------------------------------------------- property tests
-shapes = st.tuples(
-    st.integers(1, 300), st.integers(2, 9), st.integers(2, 20)
-)  # capacity, fanout, root_width
 priorities = st.one_of(
     st.just(0.0),
     st.floats(1e-12, 1e12, allow_nan=False, allow_infinity=False),
@@ -358,13 +294,11 @@ priorities = st.one_of(
 
 
 @settings(max_examples=60, deadline=None)
-@given(shape=shapes, data=st.data())
-def test_invariants_hold_under_random_update_sequences(shape, data):
-    capacity, fanout, root_width = shape
-    tree = SumTree(capacity, fanout, root_width, track_min=True)
+@given(capacity=st.integers(1, 300), data=st.data())
+def test_invariants_hold_under_random_update_sequences(capacity, data):
+    tree = SumTree(capacity, track_min=True)
     reference = np.zeros(capacity)
-    n_updates = data.draw(st.integers(1, 15), label="n_updates")
-    for _ in range(n_updates):
+    for _ in range(data.draw(st.integers(1, 15), label="n_updates")):
         idx = data.draw(st.lists(st.integers(0, capacity - 1), min_size=1, max_size=20))
         vals = data.draw(st.lists(priorities, min_size=len(idx), max_size=len(idx)))
         tree.update(idx, vals)
@@ -381,4 +315,4 @@ def test_invariants_hold_under_random_update_sequences(shape, data):
 
 
 def test_module_doctests():
-    assert doctest.testmod(sumtree_module).failed == 0
+    assert doctest.testmod(sumtree_module, extraglobs={"np": np}).failed == 0
