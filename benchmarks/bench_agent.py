@@ -15,20 +15,21 @@ What is timed
    network and loss work differs. Before timing, three float64 updates from
    the same state are checked to give the same parameters in both (Q network
    and ICM), number for number.
-3. **The fused floor**: the same update hand-written as one function on the
-   agent's own arrays, with no modules, checks or caches: only the array
-   operations the maths needs (:func:`fused_update_factory`, checked to give
-   the library's parameters). Its time is what the arithmetic and NumPy's
-   per-call cost come to on this machine, so ``numpy / fused`` is what the
-   library's structure costs, and ``torch / fused`` is the most any NumPy
-   version of this update could gain over PyTorch here.
+3. **The reference update**: :func:`curiousq.agents.reference.update`, the
+   same update written out as one function on plain arrays, with no
+   modules, checks or caches, checked first to give the library's numbers
+   bit for bit (losses, Q and ICM parameters, priorities; float64 and
+   float32). Its time is close to what the arithmetic and NumPy's per-call
+   cost come to on this machine, so ``numpy / reference`` is what the
+   library's structure costs, and ``torch / reference`` about the most a
+   NumPy version of this update could gain over PyTorch here.
 4. **Training speed**: environment steps per second of ``train`` on the
    20x20-1 map with the ``improved`` preset (acting, the environment step,
    storing, one update per step), and microseconds per environment step.
 
 Both dtypes (float64, float32). Every measurement is repeated; medians are
-printed, and the ratios PyTorch / NumPy (> 1: NumPy is faster) and NumPy / fused. NumPy's BLAS
-and PyTorch run on one thread.
+printed, and the ratios PyTorch / NumPy (> 1: NumPy is faster) and NumPy /
+reference. NumPy's BLAS and PyTorch run on one thread.
 
 Run::
 
@@ -51,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from curiousq.agents import make_agent, make_env, train
+from curiousq.agents import make_agent, make_env, reference, train
 
 MAP = "20x20-1"
 
@@ -84,121 +85,25 @@ def filled_agent(dtype: str, seed: int = 0, **overrides):
     return agent, env
 
 
-def fused_update_factory(agent):
-    """The agent's update hand-fused: the floor of what NumPy can do for the same maths.
-
-    The same update as :meth:`Agent.update` for the ``improved`` configuration
-    (Double DQN, dueling max head, PER, identity-feature ICM, no count bonus),
-    written as one function on the agent's own arrays: no modules, no checks,
-    no caches, no dicts, every array op that the maths needs and nothing else.
-    What it costs is what the arithmetic and NumPy's per-call overhead cost on
-    this machine; the library's update is compared against it.
-    """
-    cfg, icm = agent.config, agent.icm
-    assert cfg.double and cfg.dueling == "max" and cfg.prioritized and icm is not None
-    assert cfg.count_bonus is None and cfg.huber is None and cfg.grad_clip is None
-    assert icm.networks.encoder is None
-    B, dtype = cfg.batch_size, agent.dtype
-    rows = np.arange(B)
-    eye = np.eye(agent.n_actions, dtype=dtype)
-
-    def linears(net):
-        return [m for m in net.trunk.layers if hasattr(m, "W")] + [net.head.streams]
-
-    online, target = linears(agent.online), linears(agent.target)
-    fwd = [m for m in icm.networks.forward_model.layers if hasattr(m, "W")]
-    inv = [m for m in icm.networks.inverse_model.layers if hasattr(m, "W")]
-    if len(online) != 3:
-        raise SystemExit("the fused update is written for two hidden layers")
-
-    def q_forward(layers, x):
-        h1 = x @ layers[0].W
-        h1 += layers[0].b
-        np.maximum(h1, 0.0, out=h1)
-        h2 = h1 @ layers[1].W
-        h2 += layers[1].b
-        np.maximum(h2, 0.0, out=h2)
-        out = np.asfortranarray(h2 @ layers[2].W)
-        out += layers[2].b
-        adv = out[:, 1:]
-        return out[:, :1] + adv - adv.max(axis=1, keepdims=True), (h1, h2, adv)
-
-    def mlp2_backward(layers, x, h, g):  # Linear-ReLU-Linear, no input gradient
-        layers[1].dW[...] = h.T @ g
-        layers[1].db[...] = g.sum(axis=0)
-        gh = g @ layers[1].W.T
-        gh *= h > 0
-        layers[0].dW[...] = x.T @ gh
-        layers[0].db[...] = gh.sum(axis=0)
-
-    def update() -> float:
-        (s, a, r, s2, done), idx, w = agent.replay.sample(B)
-        # ICM: forward model (eq. 19, 25), inverse model (eq. 21, 26), reward (eq. 23)
-        x_f = np.concatenate([s, eye[a]], axis=1)
-        h_f = x_f @ fwd[0].W
-        h_f += fwd[0].b
-        np.maximum(h_f, 0.0, out=h_f)
-        diff = h_f @ fwd[1].W
-        diff += fwd[1].b
-        diff -= s2
-        per_sample = 0.5 * np.sum(diff * diff, axis=1)
-        x_i = np.concatenate([s, s2], axis=1)
-        h_i = x_i @ inv[0].W
-        h_i += inv[0].b
-        np.maximum(h_i, 0.0, out=h_i)
-        z = h_i @ inv[1].W
-        z += inv[1].b
-        z -= z.max(axis=1, keepdims=True)
-        g_z = np.exp(z)
-        g_z /= g_z.sum(axis=1, keepdims=True)
-        g_z[rows, a] -= 1.0
-        g_z *= (1.0 - icm.beta) / B
-        mlp2_backward(fwd, x_f, h_f, diff * (icm.beta / B))
-        mlp2_backward(inv, x_i, h_i, g_z)
-        icm.optimizer.step()
-        # Q: eq. 20, Double DQN target (eq. 4), weighted TD loss (eq. 24)
-        reward = cfg.e_scale * r + cfg.i_scale * (icm.eta * per_sample)
-        q_next, _ = q_forward(online, s2)
-        q_next_target, _ = q_forward(target, s2)
-        evaluated = q_next_target[rows, q_next.argmax(axis=1)]
-        y = reward + cfg.gamma * np.where(done, 0.0, evaluated)
-        q, (h1, h2, adv) = q_forward(online, s)
-        td = q[rows, a] - y
-        g_sa = td * w / B
-        g_out = np.zeros((B, 1 + agent.n_actions), dtype=dtype, order="F")
-        g_out[:, 0] = g_sa  # dL/dV: one action per row has a gradient
-        g_out[rows, 1 + a] = g_sa
-        g_out[rows, 1 + adv.argmax(axis=1)] -= g_sa  # through the max of eq. 11
-        l0, l1, l2 = online
-        l2.dW[...] = h2.T @ g_out
-        l2.db[...] = g_out.sum(axis=0)
-        g = g_out @ l2.W.T
-        g *= h2 > 0
-        mlp2_backward([l0, l1], s, h1, g)
-        agent.optimizer.step()
-        agent.replay.update_priorities_unchecked(idx, td)
-        agent.learn_steps += 1
-        if agent.learn_steps % cfg.target_replace_iter == 0:
-            agent.target.flat_params[...] = agent.online.flat_params
-        return float(np.mean(w * 0.5 * td * td))
-
-    return update
+def reference_update_factory(agent):
+    """:func:`curiousq.agents.reference.update` on a copy of the agent's learning state."""
+    state = reference.ReferenceState.from_agent(agent)
+    return lambda: reference.update(state)
 
 
-def check_fused_numbers(**overrides) -> None:
-    """Three float64 updates from the same state: the fused floor computes the same update."""
-    ours, _ = filled_agent("float64", **overrides)
-    twin, _ = filled_agent("float64", **overrides)
-    update = fused_update_factory(twin)
-    for _ in range(3):
-        ours.update()
-        update()
-    modules = [(ours.online, twin.online), (ours.target, twin.target)]
-    modules.append((ours.icm.networks, twin.icm.networks))
-    worst = max(float(np.max(np.abs(a.flat_params - b.flat_params))) for a, b in modules)
-    print(f"same numbers: 3 float64 updates, max |theta_library - theta_fused| = {worst:.1e}")
-    if worst > 1e-12:
-        raise SystemExit("parameters differ between the library and the fused update")
+def check_reference_numbers(**overrides) -> None:
+    """Three updates from the same state, both dtypes: the reference gives the library's bits."""
+    for dtype in ("float64", "float32"):
+        ours, _ = filled_agent(dtype, **overrides)
+        state = reference.ReferenceState.from_agent(ours)
+        same = all(ours.update() == reference.update(state) for _ in range(3))  # the losses
+        pairs = [(ours.online.flat_params, state.q), (ours.target.flat_params, state.q_target)]
+        pairs += [(ours.icm.networks.flat_params, state.icm)]
+        pairs += [(ours.replay.state_dict()["priorities"], state.replay.state_dict()["priorities"])]
+        same = same and all(np.array_equal(a, b) for a, b in pairs)
+        print(f"same numbers: 3 {dtype} updates, library == reference bit for bit: {same}")
+        if not same:
+            raise SystemExit("the library and the reference update compute different numbers")
 
 
 def check_same_numbers(**overrides) -> None:
@@ -266,16 +171,16 @@ def main() -> None:
         f"hidden {hidden}"
     )
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, load {os.getloadavg()}")
-    check_fused_numbers(**overrides)
+    check_reference_numbers(**overrides)
     if have_torch:
         check_same_numbers(**overrides)
 
     for dtype in ("float64", "float32"):
-        times: dict[str, list[float]] = {"numpy": [], "fused": [], "torch": []}
+        times: dict[str, list[float]] = {"numpy": [], "reference": [], "torch": []}
         for repeat in range(args.repeats):
             agent, _ = filled_agent(dtype, seed=repeat, **overrides)
             twin, _ = filled_agent(dtype, seed=repeat, **overrides)
-            calls = {"numpy": agent.update, "fused": fused_update_factory(twin)}
+            calls = {"numpy": agent.update, "reference": reference_update_factory(twin)}
             if have_torch:
                 twin, _ = filled_agent(dtype, seed=repeat, **overrides)
                 calls["torch"] = torch_update_factory(twin)[0]
@@ -284,14 +189,14 @@ def main() -> None:
                 times[name].append(time_calls(f, args.updates))
         med = {k: float(np.median(v)) for k, v in times.items() if v}
         line = (
-            f"{dtype}: update  numpy {med['numpy']:7.1f} us   fused floor {med['fused']:7.1f} us"
-            f"   numpy / fused = {med['numpy'] / med['fused']:.2f}"
+            f"{dtype}: update  numpy {med['numpy']:7.1f} us   reference {med['reference']:7.1f} us"
+            f"   numpy / reference = {med['numpy'] / med['reference']:.2f}"
         )
         if "torch" in med:
             line += (
                 f"\n{dtype}: update  torch {med['torch']:7.1f} us   torch / numpy = "
-                f"{med['torch'] / med['numpy']:.2f}   torch / fused = "
-                f"{med['torch'] / med['fused']:.2f}"
+                f"{med['torch'] / med['numpy']:.2f}   torch / reference = "
+                f"{med['torch'] / med['reference']:.2f}"
             )
         print(line)
         speeds = [training_speed(dtype, args.episodes, seed, **overrides) for seed in range(3)]
