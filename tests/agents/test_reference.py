@@ -81,10 +81,16 @@ def test_the_reference_update_is_agent_update_bit_for_bit(dtype):
     assert not np.array_equal(state.q, ReferenceState.from_agent(_learned_agent(dtype)).q)
 
 
-def test_it_follows_the_config_other_sizes_and_rates():
-    overrides = {"hidden": (16, 8, 8), "icm_hidden": 8, "icm_lr": 3e-3, "lr": 1e-3, "gamma": 0.9}
-    overrides |= {"eta": 0.1, "beta": 0.5, "e_scale": 1.0, "i_scale": 0.3, "batch_size": 32}
-    agent = _learned_agent("float64", steps=120, per_alpha=0.5, **overrides)
+OTHER = {"hidden": (16, 8, 8), "icm_hidden": 8, "icm_lr": 3e-3, "lr": 1e-3, "gamma": 0.9}
+OTHER |= {"eta": 0.1, "beta": 0.5, "e_scale": 1.0, "i_scale": 0.3, "batch_size": 32}
+
+
+@pytest.mark.parametrize(
+    ("dtype", "overrides"),
+    [("float64", {**OTHER, "per_alpha": 0.5}), ("float32", {"hidden": ()})],  # (): no trunk
+)
+def test_it_follows_the_config_other_sizes_and_rates(dtype, overrides):
+    agent = _learned_agent(dtype, steps=120, **overrides)
     state = ReferenceState.from_agent(agent)
     for _ in range(12):
         assert agent.update() == reference.update(state)
