@@ -21,8 +21,13 @@ Run::
 Printed: medians in milliseconds (over repeats, curiousq and networkx timed in
 turns so that both see the same machine load; then the median over maps), and
 the ratios networkx / curiousq for the search alone and for graph build +
-search (> 1 means curiousq is faster).
-Goals: >= 2x for the search alone, >= 10x including the graph build.
+search (> 1 means curiousq is faster). curiousq's A* is the plain textbook
+loop (a heap of tuples, like networkx's), so expect about 1x for the search
+alone with 8-connectivity, 2-4x with 4, and several times faster including
+the graph build (numbers in docs/guide/planners.md, "Benchmark").
+
+To compare two versions of curiousq, run this script from each tree in turns,
+e.g. ``PYTHONPATH=/path/to/other/tree python benchmarks/bench_planners.py``.
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@ the exact optimum for that model; :func:`any_angle_shortest` is the lower
 bound for all of them.
 
 - Grid searches (:mod:`~curiousq.planners.grid_search`): :func:`astar`,
-  :func:`dijkstra`, :func:`bfs`.
+  :func:`dijkstra`, :func:`bfs`, and their parts :func:`check_endpoints`,
+  :func:`grid_neighbours`, :func:`heuristic_distance`, :func:`reconstruct_path`.
 - Continuous geometry (:mod:`~curiousq.planners.geometry`): the exact
   :func:`line_of_sight` test and :func:`blocked_length`.
 - Any-angle: :func:`any_angle_shortest` (exact), :func:`smooth`,
@@ -25,7 +26,17 @@ from curiousq.planners.geometry import (
     line_of_sight_many,
     polyline_blocked_length,
 )
-from curiousq.planners.grid_search import SearchResult, astar, bfs, dijkstra, legal_moves
+from curiousq.planners.grid_search import (
+    SearchResult,
+    astar,
+    bfs,
+    check_endpoints,
+    dijkstra,
+    grid_neighbours,
+    heuristic_distance,
+    legal_moves,
+    reconstruct_path,
+)
 from curiousq.planners.minimize import OptimResult
 from curiousq.planners.pso import pso
 from curiousq.planners.replanning import ReplanResult, replan_astar, replan_in_world
@@ -43,10 +54,13 @@ __all__ = [
     "astar",
     "bfs",
     "blocked_length",
+    "check_endpoints",
     "convex_corners",
     "dbo",
     "dijkstra",
     "examine_segments",
+    "grid_neighbours",
+    "heuristic_distance",
     "legal_moves",
     "line_of_sight",
     "line_of_sight_many",
@@ -54,6 +68,7 @@ __all__ = [
     "plan_path",
     "polyline_blocked_length",
     "pso",
+    "reconstruct_path",
     "replan_astar",
     "replan_in_world",
     "smooth",

@@ -179,6 +179,11 @@ def heuristic_distance(cell: Cell, goal: Cell, kind: str) -> float:
     7.0
     >>> round(heuristic_distance((0, 0), (3, 4), "octile"), 4)  # 3 diagonal steps, 1 straight
     5.2426
+
+    Raises
+    ------
+    ValueError
+        Another ``kind`` (``astar`` resolves ``"auto"`` before calling this).
     """
     dr, dc = abs(cell[0] - goal[0]), abs(cell[1] - goal[1])
     if kind == "zero":
@@ -187,9 +192,11 @@ def heuristic_distance(cell: Cell, goal: Cell, kind: str) -> float:
         return float(dr + dc)
     if kind == "octile":
         return max(dr, dc) + (SQRT2 - 1.0) * min(dr, dc)
-    # NumPy's hypot, not math.hypot: the two differ in the last bit for some
-    # (dr, dc), and results computed with this one are stored.
-    return float(np.hypot(dr, dc))
+    if kind == "euclidean":
+        # NumPy's hypot, not math.hypot: the two differ in the last bit for
+        # some (dr, dc), and results computed with this one are stored.
+        return float(np.hypot(dr, dc))
+    raise ValueError(f"kind must be 'zero', 'manhattan', 'octile' or 'euclidean', got {kind!r}")
 
 
 def grid_neighbours(

@@ -107,6 +107,8 @@ def test_heuristics_are_the_documented_distances():
     for kind, table in expected.items():
         got = [[heuristic_distance((r, c), (17, 31), kind) for c in range(50)] for r in range(40)]
         assert got == table.tolist(), kind  # bit for bit
+    with pytest.raises(ValueError, match="kind"):
+        heuristic_distance((0, 0), (1, 1), "auto")
 
 
 def test_results_on_the_shipped_maps_are_pinned():
