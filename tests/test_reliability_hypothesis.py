@@ -257,7 +257,7 @@ TARGETS = {
         lambda a: make_agent(a, make_env("improved", MAP)),
         _anything,
     ),
-    "TabularAgentAdapter.observe(...)": (
+    "DoubleQLearning.observe(...)": (
         (0, 1, 0.5, 1, False),
         lambda *a: _tabular().observe(*a),
         _none,
@@ -277,7 +277,7 @@ def _tabular():
 # Documented exceptions besides ValueError and TypeError.
 ALSO_ALLOWED = {  # a NaN or inf reward
     "Agent.observe(...)": (NonFiniteError,),
-    "TabularAgentAdapter.observe(...)": (NonFiniteError,),
+    "DoubleQLearning.observe(...)": (NonFiniteError,),
 }
 
 

@@ -4,11 +4,13 @@
 - :class:`Agent`: one class, every component a switch; :meth:`Agent.update`
   is one learning step read top to bottom.
 - Presets (:data:`PRESETS`): ``paper``, ``improved``, ``dqn``,
-  ``double_dqn``, ``dueling_double_dqn`` and the tabular ``double_q``;
-  :func:`make_env` and :func:`make_agent` build an environment and an agent
-  from a preset name.
-- :func:`train` (log, greedy evaluations, callbacks, checkpoints, resume),
-  :func:`greedy_path`, :func:`save_checkpoint`, :func:`load_checkpoint`.
+  ``double_dqn``, ``dueling_double_dqn`` and the tabular ``double_q``
+  (:func:`double_q_agent`); :func:`make_env` and :func:`make_agent` build an
+  environment and an agent from a preset name.
+- :func:`train`, the one training loop, for any :class:`TrainableAgent`
+  (deep or tabular): the log (:class:`TrainLog`), greedy evaluations
+  (:func:`greedy_path`, :func:`evaluate`), callbacks, checkpoints
+  (:func:`save_checkpoint`, :func:`load_checkpoint`) and resume.
 
 Examples
 --------
@@ -21,7 +23,17 @@ Examples
 """
 
 from curiousq.agents.agent import Agent, NonFiniteError, env_sizes
+from curiousq.agents.checkpoint import load_checkpoint, run_identity, save_checkpoint
 from curiousq.agents.config import AgentConfig, field_names
+from curiousq.agents.evaluation import (
+    GreedyPath,
+    evaluate,
+    greedy_path,
+    optimal_length,
+    reached_goal,
+)
+from curiousq.agents.guard import DIVERGENCE_FACTOR, DivergenceError
+from curiousq.agents.log import EPISODE_KEYS, EVAL_KEYS, TrainLog
 from curiousq.agents.presets import (
     IMPROVEMENTS,
     PRESETS,
@@ -32,22 +44,9 @@ from curiousq.agents.presets import (
     make_agent,
     make_env,
 )
-from curiousq.agents.tabular import TabularAgentAdapter
-from curiousq.agents.train import (
-    DIVERGENCE_FACTOR,
-    EPISODE_KEYS,
-    EVAL_KEYS,
-    DivergenceError,
-    GreedyPath,
-    TrainLog,
-    evaluate,
-    greedy_path,
-    load_checkpoint,
-    optimal_length,
-    run_identity,
-    save_checkpoint,
-    train,
-)
+from curiousq.agents.protocol import TrainableAgent, TrainSettings
+from curiousq.agents.tabular import double_q_agent
+from curiousq.agents.train import train
 
 __all__ = [
     "DIVERGENCE_FACTOR",
@@ -62,9 +61,11 @@ __all__ = [
     "Improvement",
     "NonFiniteError",
     "Preset",
-    "TabularAgentAdapter",
     "TrainLog",
+    "TrainSettings",
+    "TrainableAgent",
     "describe",
+    "double_q_agent",
     "env_sizes",
     "evaluate",
     "field_names",
@@ -74,6 +75,7 @@ __all__ = [
     "make_agent",
     "make_env",
     "optimal_length",
+    "reached_goal",
     "run_identity",
     "save_checkpoint",
     "train",

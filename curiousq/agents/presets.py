@@ -52,8 +52,9 @@ from typing import Any
 
 from curiousq.agents.agent import Agent
 from curiousq.agents.config import AgentConfig
-from curiousq.agents.tabular import TabularAgentAdapter
+from curiousq.agents.tabular import double_q_agent
 from curiousq.envs import GridMap, GridWorld, Rewards, load_map
+from curiousq.tabular import DoubleQLearning
 
 HORIZON = 4  # max_steps = HORIZON * (rows + cols)
 
@@ -153,7 +154,8 @@ class Preset:
     env : dict
         Keyword arguments of :class:`curiousq.envs.GridWorld`.
     tabular : bool
-        Built as a :class:`TabularAgentAdapter` instead of an :class:`Agent`.
+        Built as a :class:`~curiousq.tabular.DoubleQLearning` (:func:`double_q_agent`)
+        instead of an :class:`Agent`.
     """
 
     name: str
@@ -289,7 +291,7 @@ def make_env(preset: str | Preset, grid_map: GridMap | str, **env_overrides: Any
 
 def make_agent(
     preset: str | Preset, env: Any, *, seed: int | None = 0, **overrides: Any
-) -> Agent | TabularAgentAdapter:
+) -> Agent | DoubleQLearning:
     """An agent of a preset, sized for ``env``, with any :class:`AgentConfig` field overridden.
 
     Parameters
@@ -313,7 +315,7 @@ def make_agent(
     p = get_preset(preset)
     config = p.agent_config(seed=seed, **overrides)
     if p.tabular:
-        return TabularAgentAdapter.for_env(env, config, name=p.name)
+        return double_q_agent(env, config, name=p.name)
     agent = Agent.for_env(env, config)
     agent.name = p.name
     return agent

@@ -1,53 +1,56 @@
-"""What the tabular agents share: acting, the training loop, saving.
+"""What the tabular agents share: acting, learning from a transition, saving.
 
 :class:`TabularAgent` holds everything that is not the update rule: the
 exploration strategy, the random generator, an optional count bonus, the
-training loop over a Gymnasium-style environment with discrete observations,
-and ``.npz`` saving. :class:`~curiousq.tabular.QLearning` (eq. 1) and
+:class:`~curiousq.agents.TrainableAgent` methods that
+:func:`curiousq.agents.train` calls (``begin_episode``, ``act``,
+``observe``, ``state_dict``) and ``.npz`` saving.
+:class:`~curiousq.tabular.QLearning` (eq. 1) and
 :class:`~curiousq.tabular.DoubleQLearning` (eq. 2) add only their tables,
 ``action_values`` and ``learn``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 import os
-from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm.auto import tqdm
 
-from curiousq.equations import _check_alpha, _check_gamma, argmax_ties
+from curiousq.equations import total_reward
 from curiousq.explore import CountBonus, EpsilonGreedy
 from curiousq.files import atomic_write
 from curiousq.nn.io import load_arrays
-from curiousq.tabular.value_iteration import greedy_path
-from curiousq.validate import check_nbytes, finite_number, is_int, non_negative_int, positive_int
+from curiousq.rng import rng_state_array, set_rng_state
+from curiousq.validate import (
+    check_nbytes,
+    finite_number,
+    integer,
+    is_int,
+    non_negative_int,
+    positive_int,
+)
 
-# ``train`` returns these arrays, one entry per episode.
-HISTORY_KEYS = ("episode", "return", "length", "success")
 
+@dataclass(frozen=True)
+class TabularConfig:
+    """The settings of a tabular agent that :func:`curiousq.agents.train` reads.
 
-def _positive_int(name: str, value: object) -> int:
-    return positive_int(value, name)
-
-
-def reached_goal(env: Any, terminated: bool, info: dict) -> bool:
-    """Whether an episode that ended with ``terminated`` and ``info`` succeeded.
-
-    ``info["success"]`` or ``info["is_success"]`` when the environment gives
-    one; for a :class:`~curiousq.envs.GridWorld`, standing on the goal;
-    otherwise ``terminated``.
+    A deep agent's :class:`~curiousq.agents.AgentConfig` has the same fields
+    (the ``double_q`` preset's agent keeps its AgentConfig instead).
     """
-    for key in ("success", "is_success"):
-        if key in info:
-            return bool(info[key])
-    grid_map = getattr(env, "grid_map", None)
-    if grid_map is not None and "cell" in info:
-        return bool(terminated) and tuple(info["cell"]) == tuple(grid_map.goal)
-    return bool(terminated)
+
+    gamma: float
+    e_scale: float = 1.0
+    i_scale: float = 1.0
+
+    def to_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
 
 
 class TabularAgent:
@@ -66,14 +69,33 @@ class TabularAgent:
         Any object of :mod:`curiousq.explore` (``select``, ``update``,
         ``begin_episode``); default ``EpsilonGreedy(0.1)``.
     bonus : CountBonus, optional
-        Count-based intrinsic reward (eq. 18) added to the environment's
-        reward for the state reached: the agent learns from ``r + bonus``;
-        the returns it reports are the environment's alone.
+        Count-based intrinsic reward ``r_i`` (eq. 18) of the state reached,
+        added to the environment's reward ``r`` by eq. 20 (below); ``train``
+        logs the two apart (``extrinsic``, ``intrinsic``).
     initial_q : float
         Initial value of every table entry.
+    e_scale, i_scale : float >= 0, default 1
+        The weights of eq. 20: the agent learns from
+        ``R = e_scale r + i_scale r_i`` (``r_i`` the count bonus).
     seed : int, optional
-        Seeds the agent's generator, which draws the actions, the Double-Q
-        coin and the environment's seed at the first ``reset`` of ``train``.
+        Seeds the agent's generator, which draws the environment's seed (when
+        ``env_seed`` is not given: first, here), the actions and the Double-Q coin.
+    env_seed : int, optional
+        Seed of the environment's reset at episode 0 of
+        :func:`curiousq.agents.train`.
+
+    Attributes
+    ----------
+    config : TabularConfig
+        ``gamma``, ``e_scale``, ``i_scale``, for :func:`curiousq.agents.train`.
+    name : str
+        The class name; the ``double_q`` preset's agent is called ``"double_q"``.
+    episode, env_steps, learn_steps : int
+        Episodes, steps and updates trained so far.
+    state_visits : int array, shape (n_states,)
+        Visits of each state during training (the first state of every episode too).
+    last_bonus : float
+        The count bonus of the last :meth:`observe` (0 without one).
     """
 
     def __init__(
@@ -86,17 +108,20 @@ class TabularAgent:
         strategy: Any = None,
         bonus: CountBonus | None = None,
         initial_q: float = 0.0,
+        e_scale: float = 1.0,
+        i_scale: float = 1.0,
         seed: int | None = None,
+        env_seed: int | None = None,
     ) -> None:
-        self.n_states = _positive_int("n_states", n_states)
-        self.n_actions = _positive_int("n_actions", n_actions)
+        self.n_states = positive_int(n_states, "n_states")
+        self.n_actions = positive_int(n_actions, "n_actions")
         # the tables (two at most) and the visit counts, before allocating any of them
         check_nbytes(
             8 * self.n_states * (2 * self.n_actions + 1),
             f"a table of {self.n_states} states x {self.n_actions} actions",
         )
-        self.alpha = _check_alpha(alpha)
-        self.gamma = _check_gamma(gamma)
+        self.alpha = finite_number(alpha, "alpha", low=0.0, high=1.0, low_open=True)
+        self.gamma = finite_number(gamma, "gamma", low=0.0, high=1.0)
         self.strategy = EpsilonGreedy(0.1) if strategy is None else strategy
         for method in ("select", "update", "begin_episode"):
             if not callable(getattr(self.strategy, method, None)):
@@ -111,8 +136,19 @@ class TabularAgent:
             raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
         self.seed = seed
         self.rng = np.random.default_rng(seed)
+        if env_seed is None:
+            env_seed = int(self.rng.integers(2**31))
+        self.env_seed = integer(env_seed, "env_seed", minimum=0)
+        self.config: Any = TabularConfig(
+            self.gamma,
+            finite_number(e_scale, "e_scale", low=0.0),
+            finite_number(i_scale, "i_scale", low=0.0),
+        )
+        self.name = type(self).__name__
         self.state_visits = np.zeros(self.n_states, dtype=np.int64)
-        self.episode = 0  # episodes trained so far (resume with train(start_episode=...))
+        self.last_bonus = 0.0
+        self.episode = self.env_steps = self.learn_steps = 0
+        self._first_step = True  # the next observe is the first of an episode
 
     @classmethod
     def for_env(cls, env: Any, **kwargs: Any) -> TabularAgent:
@@ -191,121 +227,126 @@ class TabularAgent:
             raise ValueError(f"state {s} is outside [0, {self.n_states})")
         return s
 
-    def act(self, state: int, greedy: bool = False) -> int:
-        """The exploring action (``strategy.select``) or, with ``greedy``, an arg-max.
+    def act(self, state: object, explore: bool = True) -> int:
+        """The exploring action (``strategy.select``) or, with ``explore=False``, the greedy one.
 
-        Ties in the greedy action are broken at random with the agent's generator.
-        ``state`` must be an int in ``[0, n_states)`` (see :meth:`state_index`).
+        The greedy action is the first maximal one (deterministic, no random
+        draw), as in :func:`curiousq.agents.greedy_path`. ``state`` must be
+        an integer in ``[0, n_states)`` (see :meth:`state_index`).
         """
         state = self.state_index(state)
         q = self.action_values(state)
-        if greedy:
-            return int(argmax_ties(q, self.rng))
-        return int(self.strategy.select(q, self.rng, key=state))
+        if explore:
+            return int(self.strategy.select(q, self.rng, key=state))
+        return int(np.argmax(q))
 
-    # -- training --------------------------------------------------------------
-    def train(
-        self,
-        env: Any,
-        episodes: int,
-        *,
-        start_episode: int = 0,
-        max_steps: int | None = None,
-        progress: bool = True,
-        callback: Callable[[TabularAgent, dict[str, Any]], None] | None = None,
-    ) -> dict[str, np.ndarray]:
-        """Train for episodes ``start_episode, ..., episodes - 1``.
+    @property
+    def epsilon(self) -> float:
+        """The strategy's exploration probability (NaN for a strategy without one)."""
+        return float(getattr(self.strategy, "epsilon", math.nan))
 
-        Each episode: ``strategy.begin_episode(episode, episodes)`` (so a
-        schedule sees the progress ``episode / episodes``), ``env.reset()``,
-        then act, step, learn until the episode terminates or is truncated.
-        Truncation bootstraps (it is not termination). Ctrl-C stops cleanly
-        after the current step; the tables are kept, and
-        ``train(env, episodes, start_episode=agent.episode)`` goes on.
+    # -- training (the TrainableAgent protocol of curiousq.agents.train) ------------
+    def begin_episode(self, episode: int, episodes: int) -> None:
+        """Start an episode: ``strategy.begin_episode`` (a schedule sees ``episode / episodes``)."""
+        self.strategy.begin_episode(episode, episodes)
+        self._first_step = True
 
-        Parameters
-        ----------
-        env : Gymnasium-style environment with discrete observations
-        episodes : int >= 1
-            Total number of episodes of the schedule.
-        start_episode : int in [0, episodes)
-        max_steps : int, optional
-            Also end (truncate) an episode after this many steps.
-        progress : bool
-            Show a tqdm progress bar.
-        callback : callable, optional
-            Called after every episode as ``callback(agent, stats)`` with that
-            episode's ``stats`` (the keys of the returned dict, as scalars),
-            e.g. to record ``agent.q[start].max()`` as training goes on.
+    def observe(
+        self, obs: object, action: int, reward: float, next_obs: object, terminated: bool
+    ) -> None:
+        """Learn from one transition: the count bonus of ``next_obs``, then :meth:`learn`.
 
-        Returns
-        -------
-        dict of arrays, one entry per episode run:
-        ``"episode"`` (int), ``"return"`` (sum of the environment's rewards),
-        ``"length"`` (steps), ``"success"`` (bool, see :func:`reached_goal`).
+        The reward learned from is ``R = e_scale r + i_scale r_i`` (eq. 20),
+        with ``r_i`` the bonus of the state reached (0 without one). Also
+        counts the visits (:attr:`state_visits`) and the action for the
+        strategy (``strategy.update``, UCB's counts). Returns None: no
+        statistics, so the divergence guard of ``train`` has nothing to check.
         """
-        episodes = _positive_int("episodes", episodes)
-        if isinstance(start_episode, bool) or not isinstance(start_episode, int | np.integer):
-            raise TypeError(f"start_episode must be an int, got {type(start_episode).__name__}")
-        if not 0 <= start_episode < episodes:
-            raise ValueError(f"start_episode must be in [0, {episodes}), got {start_episode}")
-        if max_steps is not None:
-            max_steps = _positive_int("max_steps", max_steps)
-        n_obs = getattr(env.observation_space, "n", None)
-        if n_obs != self.n_states or env.action_space.n != self.n_actions:
-            raise ValueError(
-                f"the agent's table is {self.n_states} x {self.n_actions}, the environment has "
-                f"{n_obs} discrete observations and {env.action_space.n} actions"
-            )
-        history: dict[str, list] = {k: [] for k in HISTORY_KEYS}
-        bar = tqdm(range(start_episode, episodes), disable=not progress, desc=type(self).__name__)
-        try:
-            for episode in bar:
-                self.strategy.begin_episode(episode, episodes)
-                env_seed = int(self.rng.integers(2**31)) if episode == start_episode else None
-                obs, info = env.reset(seed=env_seed)
-                state = self.state_index(obs)
-                self.state_visits[state] += 1
-                total, steps, terminated = 0.0, 0, False
-                while True:
-                    action = self.act(state)
-                    self.strategy.update(action, key=state)
-                    obs, reward, terminated, truncated, info = env.step(action)
-                    next_state = self.state_index(obs)
-                    self.state_visits[next_state] += 1
-                    learn_reward = reward + (self.bonus.visit(next_state) if self.bonus else 0.0)
-                    self.learn(state, action, learn_reward, next_state, terminated)
-                    total += reward
-                    steps += 1
-                    state = next_state
-                    if terminated or truncated or (max_steps is not None and steps >= max_steps):
-                        break
-                stats = dict(
-                    zip(
-                        HISTORY_KEYS,
-                        (episode, total, steps, reached_goal(env, terminated, info)),
-                        strict=True,
-                    )
-                )
-                for key, value in stats.items():
-                    history[key].append(value)
-                self.episode = episode + 1
-                if callback is not None:
-                    callback(self, stats)
-        except KeyboardInterrupt:
-            tqdm.write(
-                f"interrupted after {self.episode} episodes; resume with "
-                f"train(env, {episodes}, start_episode={self.episode})"
-            )
-        finally:
-            bar.close()
-        dtypes = (np.int64, np.float64, np.int64, bool)
-        return {k: np.array(history[k], dtype=d) for k, d in zip(HISTORY_KEYS, dtypes, strict=True)}
+        state, action, reward, next_state, terminated = self._check_transition(
+            obs, action, reward, next_obs, terminated
+        )  # before anything changes: a refused transition leaves the agent as it was
+        if self._first_step:
+            self.state_visits[state] += 1
+            self._first_step = False
+        self.strategy.update(action, key=state)
+        self.state_visits[next_state] += 1
+        r_int = self.bonus.visit(next_state) if self.bonus is not None else 0.0
+        self.last_bonus = r_int
+        r = total_reward(reward, r_int, self.config.e_scale, self.config.i_scale)
+        self.learn(state, action, r, next_state, terminated)
+        self.env_steps += 1
+        self.learn_steps += 1
 
-    def greedy_path(self, env: Any, start: tuple[int, int] | None = None) -> list[tuple[int, int]]:
-        """The greedy path of the current Q estimate on a GridWorld; see
-        :func:`curiousq.tabular.greedy_path`."""
-        return greedy_path(self.q, env, start=start)
+    def _settings(self) -> dict[str, Any]:
+        bonus = None if self.bonus is None else [self.bonus.kind, self.bonus.scale]
+        return {
+            "class": type(self).__name__,
+            "shape": [self.n_states, self.n_actions],
+            "alpha": self.alpha,
+            "initial_q": self.initial_q,
+            "bonus": bonus,
+            "config": self.config.to_dict(),
+        }
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """Everything training changes, as plain arrays (for checkpoints).
+
+        The tables, the generator, the visit and bonus counts and the
+        counters, and the settings (checked by :meth:`load_state_dict`). The
+        exploration strategy's own state (UCB's counts) is not saved.
+        """
+        state = {f"table.{k}": v.copy() for k, v in self._tables().items()}
+        state["settings"] = np.array(json.dumps(self._settings(), sort_keys=True))
+        state["rng"] = rng_state_array(self.rng)
+        state["state_visits"] = self.state_visits.copy()
+        state["counters"] = np.array([self.env_steps, self.learn_steps, self.episode], np.int64)
+        state["last_bonus"] = np.array(self.last_bonus)
+        if self.bonus is not None:
+            counts = self.bonus.counts
+            state["bonus_keys"] = np.array(list(counts), dtype=np.int64)
+            state["bonus_counts"] = np.array(list(counts.values()), dtype=np.int64)
+        return state
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        """Restore :meth:`state_dict`; a ``ValueError`` (agent unchanged) if it does not fit."""
+        tables = {k: f"table.{k}" for k in self._tables()}
+        needed = ["settings", "rng", "state_visits", "counters", "last_bonus", *tables.values()]
+        if self.bonus is not None:
+            needed += ["bonus_keys", "bonus_counts"]
+        missing = [k for k in needed if k not in state]
+        if missing:
+            raise ValueError(f"the state is missing keys {missing}")
+        if json.loads(str(state["settings"])) != json.loads(json.dumps(self._settings())):
+            raise ValueError("the state was made by an agent with other settings")
+        shape = (self.n_states, self.n_actions)
+        for key in tables.values():
+            if np.shape(state[key]) != shape:
+                raise ValueError(f"{key} has shape {np.shape(state[key])}, expected {shape}")
+        if np.shape(state["state_visits"]) != (self.n_states,):
+            raise ValueError(f"state_visits has shape {np.shape(state['state_visits'])}")
+        counters = [non_negative_int(int(v), "counters") for v in state["counters"]]
+        if len(counters) != 3:
+            raise ValueError(f"counters must hold 3 numbers, got {len(counters)}")
+        before = self.rng.bit_generator.state
+        set_rng_state(self.rng, state["rng"])  # checks the state before changing the generator
+        if self.bonus is not None:
+            keys, counts = state["bonus_keys"], state["bonus_counts"]
+            try:
+                self.bonus.load_counts({int(k): int(n) for k, n in zip(keys, counts, strict=True)})
+            except (TypeError, ValueError):
+                self.rng.bit_generator.state = before
+                raise
+        for name, key in tables.items():
+            getattr(self, name)[...] = state[key]
+        self.state_visits[...] = state["state_visits"]
+        self.env_steps, self.learn_steps, self.episode = counters
+        self.last_bonus = float(state["last_bonus"])
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}({self.n_states} x {self.n_actions}, "
+            f"alpha={self.alpha}, gamma={self.gamma})"
+        )
 
     # -- saving -------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:
@@ -348,7 +389,10 @@ class TabularAgent:
             missing = sorted({"alpha", "gamma", "episode"} - set(meta))
             if missing:
                 raise ValueError(f"meta has no {', '.join(missing)}")
-            alpha, gamma = _check_alpha(meta["alpha"]), _check_gamma(meta["gamma"])
+            alpha, gamma = (
+                finite_number(meta["alpha"], "alpha", low=0.0, high=1.0, low_open=True),
+                finite_number(meta["gamma"], "gamma", low=0.0, high=1.0),
+            )
             episode = non_negative_int(meta["episode"], "meta episode")
             shape = (self.n_states, self.n_actions)
             tables = {}
@@ -376,3 +420,5 @@ class TabularAgent:
             getattr(self, name)[...] = table
         self.state_visits[...] = visits
         self.alpha, self.gamma, self.episode = alpha, gamma, episode
+        if self.config.gamma != gamma:
+            self.config = dataclasses.replace(self.config, gamma=gamma)

@@ -39,8 +39,9 @@ class DoubleQLearning(TabularAgent):
     >>> env = GridWorld(GridMap.from_text("S..\\n..G\\n"), observation="index",
     ...                 rewards=Rewards(goal=1.0, collision=0.0))
     >>> agent = DoubleQLearning.for_env(env, alpha=0.5, gamma=0.9, seed=0)
-    >>> history = agent.train(env, 300, progress=False)
-    >>> len(agent.greedy_path(env)) - 1
+    >>> from curiousq.agents import greedy_path, train
+    >>> log = train(agent, env, 300, progress=False)
+    >>> greedy_path(agent, env).steps
     3
     """
 

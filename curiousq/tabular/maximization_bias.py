@@ -22,7 +22,7 @@ from tqdm.auto import tqdm
 
 from curiousq.equations import double_q_update, q_learning_update
 from curiousq.explore import EpsilonGreedy
-from curiousq.tabular.base import _positive_int
+from curiousq.validate import positive_int
 
 LEFT, RIGHT = 0, 1
 
@@ -128,9 +128,9 @@ def maximization_bias(
     >>> bool(out["q_learning"][5:25].mean() > out["double_q"][5:25].mean())
     True
     """
-    n_runs = _positive_int("n_runs", n_runs)
-    n_episodes = _positive_int("n_episodes", n_episodes)
-    n_b = _positive_int("n_b_actions", n_b_actions)
+    n_runs = positive_int(n_runs, "n_runs")
+    n_episodes = positive_int(n_episodes, "n_episodes")
+    n_b = positive_int(n_b_actions, "n_b_actions")
     if not np.isfinite(mean) or not (np.isfinite(std) and std >= 0):
         raise ValueError(f"mean must be finite and std finite and >= 0, got {mean!r}, {std!r}")
     policy = EpsilonGreedy(epsilon)  # validates epsilon; alpha and gamma are checked by eq. 1/2

@@ -21,7 +21,7 @@ class QLearning(TabularAgent):
 
     Parameters are those of :class:`~curiousq.tabular.base.TabularAgent`:
     ``n_states``, ``n_actions``, ``alpha``, ``gamma``, ``strategy``,
-    ``bonus``, ``initial_q``, ``seed``.
+    ``bonus``, ``initial_q``, ``e_scale``, ``i_scale``, ``seed``, ``env_seed``.
 
     Examples
     --------
@@ -29,8 +29,9 @@ class QLearning(TabularAgent):
     >>> env = GridWorld(GridMap.from_text("S..\\n..G\\n"), observation="index",
     ...                 rewards=Rewards(goal=1.0, collision=0.0))
     >>> agent = QLearning.for_env(env, alpha=0.5, gamma=0.9, seed=0)
-    >>> history = agent.train(env, 200, progress=False)
-    >>> len(agent.greedy_path(env)) - 1  # moves on the greedy path
+    >>> from curiousq.agents import greedy_path, train
+    >>> log = train(agent, env, 200, progress=False)
+    >>> greedy_path(agent, env).steps  # moves on the greedy path
     3
     """
 

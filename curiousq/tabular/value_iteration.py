@@ -11,7 +11,8 @@ termination come from the environment's own ``env.transition(cell, action)``
 (the static map: no slip, no moving obstacles), so rewards, collisions and
 shaping are never written a second time. For ``gamma < 1`` the backup is a
 contraction and converges from any start; this Q* is what the tabular agents
-should converge to, and the ground truth for measuring overestimation.
+should converge to, and the ground truth for measuring overestimation. Its
+greedy path: ``curiousq.agents.greedy_path(q_star, env)``.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from curiousq.equations import _check_gamma, max_q_target
+from curiousq.equations import max_q_target
+from curiousq.validate import finite_number
 
 
 def transition_model(env: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -88,7 +90,7 @@ def value_iteration(
     >>> value_iteration(env, gamma=0.5)[0]  # N E S W from the start
     array([0.25, 0.5 , 0.25, 0.25])
     """
-    gamma = _check_gamma(gamma)
+    gamma = finite_number(gamma, "gamma", low=0.0, high=1.0)
     if not tol > 0:
         raise ValueError(f"tol must be > 0, got {tol!r}")
     next_index, reward, terminated, is_state = transition_model(env)
@@ -104,43 +106,3 @@ def value_iteration(
     q[~is_state] = 0.0
     q[env.grid_map.obstacles.ravel()] = np.nan
     return q
-
-
-def greedy_path(
-    q: np.ndarray, env: Any, start: tuple[int, int] | None = None, max_steps: int | None = None
-) -> list[tuple[int, int]]:
-    """Follow ``argmax_a q`` from ``start`` on the env's deterministic model.
-
-    Stops at termination (the goal, or a collision with ``collision="end"``),
-    when a cell repeats (the greedy policy loops and will never arrive) or
-    after ``max_steps`` moves (default ``env.n_cells``). Ties go to the first
-    maximal action, so the path is reproducible.
-
-    Parameters
-    ----------
-    q : array, shape (n_cells, n_actions)
-        Indexed by ``env.cell_index``.
-    env : GridWorld
-    start : (row, col), optional
-        Default the map's start.
-
-    Returns
-    -------
-    list of (row, col)
-        From ``start``; it reached the goal iff the last cell is
-        ``env.grid_map.goal``.
-    """
-    q = np.asarray(q, dtype=np.float64)
-    if q.shape != (env.n_cells, env.n_actions):
-        raise ValueError(f"q must have shape {(env.n_cells, env.n_actions)}, got {q.shape}")
-    cell = tuple(env.grid_map.start if start is None else start)
-    max_steps = env.n_cells if max_steps is None else max_steps
-    path, seen = [cell], {cell}
-    for _ in range(max_steps):
-        action = int(np.argmax(q[env.cell_index(cell)]))
-        cell, _, terminated, _ = env.transition(cell, action)
-        path.append(cell)
-        if terminated or cell in seen:
-            break
-        seen.add(cell)
-    return path

@@ -10,7 +10,6 @@ from curiousq.agents import (
     PRESETS,
     Agent,
     AgentConfig,
-    TabularAgentAdapter,
     describe,
     greedy_path,
     make_agent,
@@ -18,6 +17,7 @@ from curiousq.agents import (
     train,
 )
 from curiousq.envs import GridMap, Rewards
+from curiousq.tabular import DoubleQLearning
 
 
 def test_paper_preset_is_table_1_in_the_papers_environment():
@@ -95,7 +95,7 @@ def test_tabular_double_q_behind_the_same_interface():
     grid = GridMap.from_text("S...\n.#..\n...G\n")
     env = make_env("double_q", grid)
     agent = make_agent("double_q", env, seed=0, lr=0.5)
-    assert isinstance(agent, TabularAgentAdapter)
+    assert isinstance(agent, DoubleQLearning) and agent.name == "double_q"
     log = train(agent, env, 150, eval_every=50, progress=False)
     assert agent.env_steps == log["length"].sum() == agent.learn_steps
     path = greedy_path(agent, env)

@@ -226,3 +226,51 @@ def test_bad_arguments():
         train(agent, env, 2, eval_every=0)
     with pytest.raises(TypeError, match="GridWorld"):
         greedy_path(agent, object())
+
+
+def test_both_kinds_of_agent_are_trainable_agents():
+    from curiousq.agents import TrainableAgent
+    from curiousq.tabular import DoubleQLearning
+
+    env = make_env("dqn", SMALL)
+    assert isinstance(make_agent("dqn", env, seed=0, **QUICK), TrainableAgent)
+    tabular = make_agent("double_q", make_env("double_q", SMALL), seed=0)
+    assert isinstance(tabular, DoubleQLearning) and isinstance(tabular, TrainableAgent)
+    assert not hasattr(tabular, "icm")  # the loop needs no stand-in for what a table lacks
+
+
+def test_greedy_path_of_a_q_table_is_that_of_its_greedy_agent():
+    env = make_env("double_q", SMALL)
+    agent = make_agent("double_q", env, seed=0, lr=0.5)
+    train(agent, env, 60, eval_every=None, progress=False)
+    by_agent, by_table = greedy_path(agent, env), greedy_path(agent.q, env)
+    assert by_agent == by_table and by_agent.optimal
+    with pytest.raises(ValueError, match="shape"):
+        greedy_path(np.zeros((3, 4)), env)
+
+
+def test_divergence_guard_folds_the_rewards_in_before_it_calls_an_update_diverged():
+    from types import SimpleNamespace
+
+    from curiousq.agents import DivergenceError
+    from curiousq.agents.guard import DivergenceGuard
+
+    agent = SimpleNamespace(config=SimpleNamespace(gamma=0.0, e_scale=0.5, i_scale=2.0))
+    guard = DivergenceGuard(agent, factor=2.0)
+    guard.see_reward(-20.0, 1.0)  # R = 0.5 * 20 + 2 * 1 = 12, not folded in yet
+    assert guard.reward_scale == 1.0
+    guard.check_update({"q_max": 23.0, "td_loss": 0.0}, 0, 1)  # within 2 x 12
+    assert guard.reward_scale == 12.0
+    with pytest.raises(DivergenceError, match="reward scale 12"):
+        guard.check_update({"q_max": -25.0, "td_loss": 0.0}, 0, 2)
+    guard.see_reward(100.0, 0.0)
+    guard.check_state(0)  # after an episode: folded in
+    assert guard.reward_scale == 50.0
+
+
+def test_train_needs_episodes_when_the_agent_has_no_default():
+    from curiousq.tabular import QLearning
+
+    env = make_env("double_q", SMALL)
+    with pytest.raises(TypeError, match="episodes"):
+        train(QLearning.for_env(env), env)

@@ -4,9 +4,18 @@ import importlib
 import numpy as np
 import pytest
 
+from curiousq.agents import (
+    TrainableAgent,
+    greedy_path,
+    load_checkpoint,
+    make_agent,
+    reached_goal,
+    train,
+)
+from curiousq.agents import make_env as make_preset_env
 from curiousq.envs import GridMap, GridWorld, Rewards, bfs_steps
 from curiousq.explore import UCB, Boltzmann, CountBonus, EpsilonGreedy, LinearSchedule
-from curiousq.tabular import DoubleQLearning, QLearning, reached_goal, value_iteration
+from curiousq.tabular import DoubleQLearning, QLearning, value_iteration
 
 MAP_4X4 = "S...\n.#..\n..#.\n...G\n"
 MAP_5X5 = "S....\n.##..\n...#.\n.#...\n...#G\n"
@@ -33,19 +42,26 @@ def test_converges_to_value_iteration(cls, text, epsilon, max_steps, episodes):
     env = make_env(text, random_start=1.0, max_steps=max_steps)
     q_star = value_iteration(env, gamma=0.9)
     agent = cls.for_env(env, alpha=0.8, gamma=0.9, strategy=EpsilonGreedy(epsilon), seed=1)
-    agent.train(env, episodes, progress=False)
+    train(agent, env, episodes, eval_every=None, progress=False)
     assert np.nanmax(np.abs(agent.q - q_star)) < 1e-3 * np.nanmax(np.abs(q_star))
-    path = agent.greedy_path(env)
+    path = greedy_path(agent, env)
     d = bfs_steps(env.grid_map.obstacles, env.grid_map.start, 4)
-    assert path[-1] == env.grid_map.goal and len(path) - 1 == d[env.grid_map.goal]
+    assert path.reached and path.cells[-1] == env.grid_map.goal
+    assert path.steps == len(path.cells) - 1 == d[env.grid_map.goal]
+    assert path.cells == greedy_path(agent.q, env).cells  # the same policy, read off the table
 
 
 @pytest.mark.parametrize("cls", AGENTS)
-def test_history(cls):
+def test_the_tabular_agents_are_trainable_agents(cls):
+    assert isinstance(cls(4, 2), TrainableAgent)
+    assert cls(4, 2).name == cls.__name__
+
+
+@pytest.mark.parametrize("cls", AGENTS)
+def test_log(cls):
     env = make_env(MAP_4X4, max_steps=30)
     agent = cls.for_env(env, alpha=0.5, seed=0)
-    h = agent.train(env, 60, progress=False)
-    assert set(h) == {"episode", "return", "length", "success"}
+    h = train(agent, env, 60, eval_every=20, progress=False)
     assert h["episode"].tolist() == list(range(60))
     assert h["success"].dtype == bool and h["length"].dtype == np.int64
     assert np.all((h["length"] >= 6) & (h["length"] <= 30))
@@ -53,6 +69,12 @@ def test_history(cls):
     assert np.all(h["success"][h["length"] < 30])
     assert h["success"][-10:].all()  # it learns
     assert agent.episode == 60 and agent.state_visits.sum() == h["length"].sum() + 60
+    # no bonus, e_scale = i_scale = 1: the return is the environment's
+    np.testing.assert_array_equal(h["return"], h["extrinsic"])
+    assert np.all(h["intrinsic"] == 0) and np.isnan(h["td_loss"]).all()
+    assert agent.env_steps == agent.learn_steps == h["env_steps"][-1] == h["length"].sum()
+    np.testing.assert_array_equal(h["epsilon"], 0.1)
+    assert h.eval("episode").tolist() == [20, 40, 60] and h.eval("optimal")[-1]
 
 
 @pytest.mark.parametrize("cls", AGENTS)
@@ -61,13 +83,71 @@ def test_same_seed_same_bits(cls):
     for _ in range(2):
         env = make_env(MAP_4X4, random_start=0.5, slip=0.1, max_steps=30)
         agent = cls.for_env(env, seed=42)
-        h = agent.train(env, 30, progress=False)
+        h = train(agent, env, 30, progress=False)
         runs.append((h["return"], agent.q))
     np.testing.assert_array_equal(runs[0][0], runs[1][0])
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
     env = make_env(MAP_4X4, random_start=0.5, slip=0.1, max_steps=30)
-    other = cls.for_env(env, seed=43).train(env, 30, progress=False)
+    other = train(cls.for_env(env, seed=43), env, 30, progress=False)
     assert not np.array_equal(other["return"], runs[0][0])
+
+
+@pytest.mark.parametrize("cls", AGENTS)
+def test_training_on_gives_the_bits_of_one_call(cls):
+    def fresh():
+        env = make_env(MAP_4X4, random_start=0.5, slip=0.1, max_steps=30)
+        return cls.for_env(env, seed=4, bonus=CountBonus("sqrt", 0.1)), env
+
+    agent, env = fresh()
+    once = train(agent, env, 20, progress=False)
+    agent2, env2 = fresh()
+    log = train(agent2, env2, 8, progress=False)
+    log = train(agent2, env2, 20, progress=False, log=log)
+    np.testing.assert_array_equal(log["length"], once["length"])
+    np.testing.assert_array_equal(log["return"], once["return"])
+    np.testing.assert_array_equal(agent2.q, agent.q)
+    np.testing.assert_array_equal(agent2.state_visits, agent.state_visits)
+
+
+@pytest.mark.parametrize("cls", AGENTS)
+def test_resume_from_a_checkpoint_equals_uninterrupted(tmp_path, cls):
+    def fresh():
+        env = make_env(MAP_5X5, random_start=0.5, max_steps=40)
+        bonus = CountBonus("inverse", 0.2)
+        return cls.for_env(env, alpha=0.5, seed=2, bonus=bonus, e_scale=0.5, i_scale=2.0), env
+
+    agent, env = fresh()
+    full = train(agent, env, 15, eval_every=4, progress=False)
+    path = tmp_path / "tabular.npz"
+    agent1, env1 = fresh()
+    train(
+        agent1,
+        env1,
+        15,
+        eval_every=4,
+        progress=False,
+        checkpoint_path=path,
+        callbacks=[lambda log, ag: len(log) == 6],
+    )
+    agent2, env2 = fresh()
+    resumed = train(
+        agent2, env2, 15, eval_every=4, progress=False, checkpoint_path=path, resume=True
+    )
+    for key in ("return", "extrinsic", "intrinsic", "length", "success", "epsilon"):
+        np.testing.assert_array_equal(resumed[key], full[key], err_msg=key)
+    assert resumed.paths == full.paths
+    state, state2 = agent.state_dict(), agent2.state_dict()
+    assert state.keys() == state2.keys()
+    for key in state:
+        np.testing.assert_array_equal(state[key], state2[key], err_msg=key)
+    # eq. 20 with the agent's weights: R = 0.5 r + 2 r_i
+    np.testing.assert_allclose(full["return"], 0.5 * full["extrinsic"] + 2.0 * full["intrinsic"])
+    # a checkpoint fits only an agent with the same settings; a refusal changes nothing
+    other = cls.for_env(env, alpha=0.3, seed=2, bonus=CountBonus("inverse", 0.2))
+    before = other.state_dict()
+    with pytest.raises(ValueError, match="other settings"):
+        load_checkpoint(path, other, env)
+    assert all(np.array_equal(v, other.state_dict()[k]) for k, v in before.items())
 
 
 def test_double_q_updates_each_table_about_half_the_time(monkeypatch):
@@ -86,7 +166,7 @@ def test_double_q_updates_each_table_about_half_the_time(monkeypatch):
         return real_update(qa_sa, reward, qa_next, qb_next, *args)
 
     monkeypatch.setattr(module, "double_q_update", recording_update)
-    h = agent.train(env, 300, progress=False)
+    h = train(agent, env, 300, progress=False)
     assert len(updated) == h["length"].sum() > 1500
     assert abs(updated.count("a") / len(updated) - 0.5) < 0.04  # a fair coin
     # it acts on the sum of both tables
@@ -104,10 +184,10 @@ def test_schedule_sees_the_episode_and_resume():
 
     env = make_env(MAP_4X4, max_steps=20)
     agent = QLearning.for_env(env, strategy=EpsilonGreedy(schedule), seed=0)
-    agent.train(env, 10, progress=False)
-    h = agent.train(env, 20, start_episode=15, progress=False)
-    assert seen[1:] == [(e, 10) for e in range(10)] + [(e, 20) for e in range(15, 20)]
-    assert h["episode"].tolist() == list(range(15, 20)) and agent.episode == 20
+    train(agent, env, 10, progress=False)
+    h = train(agent, env, 20, progress=False)  # goes on from agent.episode
+    assert seen[1:] == [(e, 10) for e in range(10)] + [(e, 20) for e in range(10, 20)]
+    assert h["episode"].tolist() == list(range(10, 20)) and agent.episode == 20
 
 
 def test_callback_sees_every_episode():
@@ -115,11 +195,11 @@ def test_callback_sees_every_episode():
     agent = DoubleQLearning.for_env(env, seed=0)
     seen = []
 
-    def record(agent_, stats):
-        assert agent_ is agent and agent.episode == stats["episode"] + 1
-        seen.append((stats["episode"], stats["length"], agent.q[0].max()))
+    def record(log, agent_):
+        assert agent_ is agent and agent.episode == log["episode"][-1] + 1 == len(log)
+        seen.append((log["episode"][-1], log["length"][-1], agent.q[0].max()))
 
-    h = agent.train(env, 12, progress=False, callback=record)
+    h = train(agent, env, 12, progress=False, callbacks=[record])
     assert [e for e, _, _ in seen] == list(range(12))
     assert [n for _, n, _ in seen] == h["length"].tolist()
 
@@ -136,7 +216,7 @@ def test_ctrl_c_stops_cleanly():
         return real_step(action)
 
     env.step = step
-    h = agent.train(env, 100, progress=False)
+    h = train(agent, env, 100, progress=False)
     assert len(h["episode"]) == agent.episode < 100
     assert h["length"].sum() < 50
 
@@ -147,7 +227,7 @@ def test_ctrl_c_stops_cleanly():
 def test_other_strategies_learn_the_map(strategy):
     env = make_env(MAP_4X4, max_steps=40)
     agent = QLearning.for_env(env, alpha=0.5, strategy=strategy, seed=0)
-    h = agent.train(env, 300, progress=False)
+    h = train(agent, env, 300, progress=False)
     assert h["success"][-20:].mean() > 0.8
 
 
@@ -155,12 +235,12 @@ def test_ucb_counts_per_state():
     env = make_env(MAP_4X4, max_steps=40)
     ucb = UCB(4)
     agent = QLearning.for_env(env, strategy=ucb, seed=0)
-    h = agent.train(env, 5, progress=False)
+    h = train(agent, env, 5, progress=False)
     counted = sum(ucb.counts(s).sum() for s in range(env.n_cells))
     assert counted == h["length"].sum()
 
 
-def test_count_bonus_is_learned_from_but_not_reported():
+def test_count_bonus_is_learned_from_and_logged_as_intrinsic():
     env = make_env(MAP_5X5, rewards=Rewards(goal=1.0, collision=-0.25), max_steps=40)
     bonus = CountBonus("sqrt", scale=0.5)
     agent = QLearning.for_env(env, alpha=0.5, bonus=bonus, strategy=EpsilonGreedy(0.2), seed=0)
@@ -176,22 +256,28 @@ def test_count_bonus_is_learned_from_but_not_reported():
         real_learn(state, action, reward, next_state, terminated)
 
     env.step, agent.learn = step, learn
-    h = agent.train(env, 20, progress=False)
+    h = train(agent, env, 20, progress=False)
     # the agent learns from r + scale / sqrt(N(s')), counting the visit of s' first
     seen: dict[int, int] = {}
     for (reward, s2), r_env in zip(learned, env_rewards, strict=True):
         seen[s2] = seen.get(s2, 0) + 1
         assert reward == pytest.approx(r_env + 0.5 / np.sqrt(seen[s2]))
     assert all(bonus.count(s2) == n for s2, n in seen.items())
-    # ... and reports the environment's return alone
-    np.testing.assert_allclose(h["return"].sum(), np.sum(env_rewards))
+    # ... and logs the environment's return and the bonus apart
+    np.testing.assert_allclose(h["extrinsic"].sum(), np.sum(env_rewards))
+    np.testing.assert_allclose(
+        h["intrinsic"].sum(),
+        sum(r - r_env for (r, _), r_env in zip(learned, env_rewards, strict=True)),
+    )
+    np.testing.assert_allclose(h["return"], h["extrinsic"] + h["intrinsic"])
 
 
 def test_works_with_a_gymnasium_env():
     gym = pytest.importorskip("gymnasium")
     env = gym.make("FrozenLake-v1", is_slippery=False)
     agent = QLearning.for_env(env, alpha=0.5, gamma=0.9, strategy=EpsilonGreedy(0.3), seed=0)
-    h = agent.train(env, 400, progress=False)
+    h = train(agent, env, 400, eval_every=None, progress=False)
+    assert h.n_evals == 1 and np.isfinite(h.eval("return")[0])  # one greedy episode
     assert h["success"][-50:].mean() > 0.5
     env.close()
 
@@ -211,7 +297,7 @@ def test_save_and_load(tmp_path):
     env = make_env(MAP_4X4, max_steps=20)
     for cls in AGENTS:
         agent = cls.for_env(env, alpha=0.3, seed=0)
-        agent.train(env, 20, progress=False)
+        train(agent, env, 20, progress=False)
         path = tmp_path / f"{cls.__name__}.npz"
         agent.save(path)
         fresh = cls.for_env(env)
@@ -240,13 +326,11 @@ def test_save_and_load(tmp_path):
         (lambda: QLearning(4, 4, bonus=1.0), TypeError, "bonus"),
         (lambda: QLearning(4, 4, initial_q=np.inf), ValueError, "initial_q"),
         (lambda: QLearning.for_env(GridWorld(GridMap.from_text("SG\n"))), ValueError, "discrete"),
-        (lambda: QLearning(5, 4).train(make_env(MAP_4X4), 5), ValueError, "table"),
-        (lambda: QLearning(16, 4).train(make_env(MAP_4X4), 0), ValueError, "episodes"),
-        (
-            lambda: QLearning(16, 4).train(make_env(MAP_4X4), 5, start_episode=5),
-            ValueError,
-            "start_episode",
-        ),
+        (lambda: train(QLearning(5, 4), make_env(MAP_4X4), 5), ValueError, "outside"),
+        (lambda: train(QLearning(16, 4), make_env(MAP_4X4), 0), ValueError, "episodes"),
+        (lambda: train(QLearning(16, 4), make_env(MAP_4X4)), TypeError, "episodes"),
+        (lambda: QLearning(4, 4, env_seed=-1), ValueError, "env_seed"),
+        (lambda: QLearning(4, 4, e_scale=-1.0), ValueError, "e_scale"),
         (lambda: QLearning(16, 4).state_index(np.array([0.5, 1.0])), TypeError, "observations"),
         (lambda: QLearning(16, 4).state_index(16), ValueError, "state"),
     ],
@@ -263,3 +347,17 @@ def test_docstring_examples_run(module):
     mod = importlib.import_module(f"curiousq.tabular.{module}")
     result = doctest.testmod(mod)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_the_double_q_preset_is_double_q_learning():
+    env = make_preset_env("double_q", GridMap.from_text(MAP_4X4))
+    agent = make_agent("double_q", env, seed=0, count_bonus="sqrt")
+    assert isinstance(agent, DoubleQLearning) and agent.name == "double_q"
+    assert agent.config.count_bonus == "sqrt" and agent.bonus.kind == "sqrt"
+    assert agent.alpha == agent.config.lr and agent.gamma == agent.config.gamma
+    log = train(agent, env, 5, progress=False)
+    assert np.all(log["intrinsic"] > 0)
+    np.testing.assert_allclose(
+        log["return"],
+        agent.config.e_scale * log["extrinsic"] + agent.config.i_scale * log["intrinsic"],
+    )

@@ -1,8 +1,9 @@
 import numpy as np
 import pytest
 
+from curiousq.agents import greedy_path
 from curiousq.envs import GridMap, GridWorld, Rewards, bfs_steps
-from curiousq.tabular import greedy_path, transition_model, value_iteration
+from curiousq.tabular import transition_model, value_iteration
 
 MAP_5X5 = """\
 S....
@@ -67,16 +68,21 @@ def test_greedy_path_of_q_star_is_shortest():
         env = make_env(MAP_5X5, connectivity=connectivity)
         path = greedy_path(value_iteration(env, gamma=0.9), env)
         d = bfs_steps(env.grid_map.obstacles, env.grid_map.start, connectivity)
-        assert path[0] == env.grid_map.start and path[-1] == env.grid_map.goal
-        assert len(path) - 1 == d[env.grid_map.goal]
+        assert path.cells[0] == env.grid_map.start and path.cells[-1] == env.grid_map.goal
+        assert path.reached and path.collisions == 0 and not path.loop
+        assert len(path.cells) - 1 == path.steps == d[env.grid_map.goal]
+        assert path.optimal
 
 
 def test_greedy_path_stops_when_it_loops():
     env = make_env(MAP_5X5)
     q = np.zeros((env.n_cells, env.n_actions))  # always "north": a bump from the start
-    assert greedy_path(q, env) == [(0, 0), (0, 0)]
+    bump = greedy_path(q, env)  # a collision adds no cell; the same cell again is a loop
+    assert bump.cells == [(0, 0)] and bump.loop and bump.collisions == 1 and not bump.reached
     q[:, 2] = 1.0  # always south: down the first column, then bump at the bottom
-    assert greedy_path(q, env) == [(0, 0), (1, 0), (2, 0), (3, 0), (4, 0), (4, 0)]
+    down = greedy_path(q, env)
+    assert down.cells == [(0, 0), (1, 0), (2, 0), (3, 0), (4, 0)] and down.loop
+    assert down.steps == 5 and down.collisions == 1
     with pytest.raises(ValueError, match="shape"):
         greedy_path(np.zeros((3, 4)), env)
 
