@@ -5,8 +5,8 @@
    implements it, the library modules that call that function (or its
    unchecked twin in ``curiousq.equations.core``), the tests that exercise
    it, the notebook cell that builds it by hand and asserts it against the
-   function, and the guide pages that teach it. The table is computed at every build, so it cannot drift
-   from the code.
+   function, and the guide pages that teach it. The table is computed at
+   every build, so it cannot drift from the code.
 2. Every notebook page is executed here, before mkdocs-jupyter renders it
    (which is configured with ``execute: false``). mkdocs-jupyter's own
    execution has no time limit, so a kernel that stops answering (seen once
