@@ -14,6 +14,8 @@ import json
 
 import numpy as np
 
+from curiousq.validate import is_int
+
 
 def make_rng(
     seed: int | None = None, rng: np.random.Generator | None = None
@@ -41,7 +43,7 @@ def make_rng(
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         return rng
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer)):
+    if seed is not None and not is_int(seed):
         raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
     return np.random.default_rng(seed)
 

@@ -8,8 +8,8 @@ recur are written once here:
 - :func:`is_int` / :func:`integer` / :func:`positive_int` /
   :func:`non_negative_int`: Python or NumPy integers, ``bool`` refused
   (``True`` is an ``int`` in Python, but never a size or an index here);
-- :func:`finite_number` / :func:`real_number`: a real number (``bool``
-  refused) in a range, finite or allowed to be infinite;
+- :func:`is_real` / :func:`finite_number`: a real number (``bool`` refused)
+  in a range, finite unless ``allow_inf``;
 - :func:`float_array`: a finite float array of a given shape;
 - :func:`index_array`: integer indices in ``[0, high)``;
 - :func:`one_of`: one of a few allowed values;
@@ -53,7 +53,6 @@ __all__ = [
     "non_negative_int",
     "one_of",
     "positive_int",
-    "real_number",
 ]
 
 MEMORY_LIMIT_ENV = "CURIOUSQ_MEMORY_LIMIT"
@@ -130,34 +129,6 @@ def is_real(value: object) -> bool:
     )
 
 
-def _real(value: object, name: str) -> float:
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    if not is_real(value):
-        raise TypeError(f"{name} must be a real number, got {_describe(value)}")
-    return float(value)  # type: ignore[arg-type]
-
-
-def _in_interval(
-    v: float,
-    value: object,
-    name: str,
-    low: float | None,
-    high: float | None,
-    lo_open: bool,
-    hi_open: bool,
-) -> float:
-    below = low is not None and (v <= low if lo_open else v < low)
-    above = high is not None and (v >= high if hi_open else v > high)
-    if below or above:
-        left = "(" if lo_open or low is None else "["
-        right = ")" if hi_open or high is None else "]"
-        lo = "-inf" if low is None else low
-        hi = "inf" if high is None else high
-        raise ValueError(f"{name} must be in {left}{lo}, {hi}{right}, got {value!r}")
-    return v
-
-
 def finite_number(
     value: object,
     name: str,
@@ -166,43 +137,39 @@ def finite_number(
     high: float | None = None,
     low_open: bool = False,
     high_open: bool = False,
+    allow_inf: bool = False,
 ) -> float:
     """``value`` as a finite ``float`` in the interval from ``low`` to ``high``.
 
     The bounds are closed unless ``low_open`` / ``high_open``; either may be
-    None (no bound). A 0-d array counts as its element.
+    None (no bound). A 0-d array counts as its element. With ``allow_inf``
+    an infinite value inside the interval is accepted too, for parameters
+    whose infinite limit means something (a temperature ``tau = inf`` is the
+    uniform distribution); NaN never is.
 
     Raises
     ------
     TypeError
         ``value`` is not a real number (``bool``, ``str``, ``None``, a complex, ...).
     ValueError
-        ``value`` is NaN or infinite, or outside the interval.
+        ``value`` is NaN, infinite (without ``allow_inf``), or outside the interval.
     """
-    v = _real(value, name)
-    if not math.isfinite(v):
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if not is_real(value):
+        raise TypeError(f"{name} must be a real number, got {_describe(value)}")
+    v = float(value)  # type: ignore[arg-type]
+    if v != v or (math.isinf(v) and not allow_inf):  # v != v: NaN
         raise ValueError(f"{name} must be finite, got {value!r}")
-    return _in_interval(v, value, name, low, high, low_open, high_open)
-
-
-def real_number(
-    value: object,
-    name: str,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> float:
-    """As :func:`finite_number`, but an infinite value inside the interval is accepted.
-
-    For parameters whose infinite limit means something (a temperature
-    ``tau = inf`` is the uniform distribution); NaN is refused.
-    """
-    v = _real(value, name)
-    if v != v:  # NaN
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    return _in_interval(v, value, name, low, high, low_open, high_open)
+    below = low is not None and (v <= low if low_open else v < low)
+    above = high is not None and (v >= high if high_open else v > high)
+    if below or above:
+        left = "(" if low_open or low is None else "["
+        right = ")" if high_open or high is None else "]"
+        lo = "-inf" if low is None else low
+        hi = "inf" if high is None else high
+        raise ValueError(f"{name} must be in {left}{lo}, {hi}{right}, got {value!r}")
+    return v
 
 
 def float_array(

@@ -139,3 +139,13 @@ def test_memory_limit_and_check_nbytes(monkeypatch):
     monkeypatch.setenv(v.MEMORY_LIMIT_ENV, "-4")
     with pytest.raises(ValueError, match="must be positive"):
         v.memory_limit()
+
+
+def test_finite_number_allow_inf_accepts_an_infinite_limit_but_never_nan():
+    assert v.finite_number(np.inf, "tau", low=0.0, allow_inf=True) == np.inf
+    with pytest.raises(ValueError, match=r"tau must be in \[0.0, inf\)"):
+        v.finite_number(-np.inf, "tau", low=0.0, allow_inf=True)
+    with pytest.raises(ValueError, match="tau must be finite"):
+        v.finite_number(np.nan, "tau", low=0.0, allow_inf=True)
+    with pytest.raises(ValueError, match="tau must be finite"):
+        v.finite_number(np.inf, "tau", low=0.0)

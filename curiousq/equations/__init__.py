@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from curiousq.equations import core
-from curiousq.validate import finite_number, positive_int, real_number
+from curiousq.validate import finite_number, positive_int
 
 ArrayLike = np.ndarray | float | int
 
@@ -481,7 +481,7 @@ def boltzmann_probabilities(mu: np.ndarray, tau: float) -> np.ndarray:
     >>> boltzmann_probabilities(np.array([0.0, np.log(3.0)]), 1.0)
     array([0.25, 0.75])
     """
-    tau = real_number(tau, "tau", low=0.0)
+    tau = finite_number(tau, "tau", low=0.0, allow_inf=True)
     mu = _actions_last("mu", mu).astype(np.float64)
     if not np.all(np.isfinite(mu)):
         raise ValueError("mu must be finite")

@@ -15,11 +15,11 @@ import numpy as np
 from curiousq.equations import boltzmann_probabilities
 from curiousq.explore._common import check_q, check_rng, sample
 from curiousq.explore.schedules import Schedule, as_schedule
-from curiousq.validate import real_number
+from curiousq.validate import finite_number
 
 
 def _check_tau(tau: float) -> float:
-    return real_number(tau, "tau", low=0.0)
+    return finite_number(tau, "tau", low=0.0, allow_inf=True)
 
 
 class Boltzmann:

@@ -18,13 +18,13 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from curiousq.validate import integer, real_number
+from curiousq.validate import finite_number, integer
 
 Schedule = Callable[[int, int], float]
 
 
 def _check_value(name: str, value: float, hi: float | None = None) -> float:
-    return real_number(value, name, low=0.0, high=hi)
+    return finite_number(value, name, low=0.0, high=hi, allow_inf=True)
 
 
 def progress(episode: int, total: int) -> float:

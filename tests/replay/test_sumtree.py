@@ -1,4 +1,5 @@
-"""The textbook binary SumTree (the wide tree has tests/replay/test_wide_sumtree.py)."""
+"""The textbook binary SumTree (the wide tree has tests/replay/test_wide_sumtree.py;
+the public behaviour both share is tested here on both)."""
 
 import doctest
 import math
@@ -10,7 +11,7 @@ from hypothesis import strategies as st
 from replay_stats import chi_square_p_value
 
 import curiousq.replay.sumtree as sumtree_module
-from curiousq.replay import SumTree
+from curiousq.replay import SumTree, WideSumTree
 
 # Capacities that are and are not powers of two, depths 0 to 17.
 CAPACITIES = [1, 2, 5, 8, 33, 1000, 2000, 70_000, 100_003]
@@ -137,19 +138,28 @@ def test_rebuild_from_leaves_is_bit_identical_to_the_update_history():
         np.testing.assert_array_equal(tree._mins, rebuilt._mins)
 
 
-def test_min_tracks_the_smallest_positive_priority():
-    tree = SumTree(50, track_min=True)
+# The public behaviour both trees share (the wide one in the shape of a binary tree).
+TREES = {
+    "binary": SumTree,
+    "wide": lambda capacity, **kw: WideSumTree(capacity, fanout=3, root_width=3, **kw),
+}
+
+
+@pytest.mark.parametrize("make", TREES.values(), ids=TREES.keys())
+def test_min_tracks_the_smallest_positive_priority(make):
+    tree = make(50, track_min=True)
     assert tree.min == math.inf
     tree.update([4, 10, 20], [3.0, 0.5, 2.0])
     assert tree.min == 0.5
     tree.update([10], [0.0])  # emptied: ignored by min
     assert tree.min == 2.0
     with pytest.raises(AttributeError, match="track_min"):
-        _ = SumTree(5).min
+        _ = make(5).min
 
 
-def test_leaves_view_is_read_only():
-    tree = SumTree(5)
+@pytest.mark.parametrize("make", TREES.values(), ids=TREES.keys())
+def test_leaves_view_is_read_only(make):
+    tree = make(5)
     with pytest.raises(ValueError):
         tree.leaves[0] = 1.0
 
@@ -168,17 +178,18 @@ def test_leaves_view_is_read_only():
         ([0.0], [1.0], TypeError, "integers"),
         ([True], [1.0], TypeError, "integers"),
         ([[0, 1]], [[1.0, 1.0]], ValueError, "1-D"),
-        ([0], ["x"], TypeError, "values"),
+        ([0], ["x"], TypeError, "values|real numbers"),
     ],
 )
-def test_bad_updates_raise_and_leave_the_tree_unchanged(indices, values, error, match):
-    tree = SumTree(10, track_min=True)
+@pytest.mark.parametrize("make", TREES.values(), ids=TREES.keys())
+def test_bad_updates_raise_and_leave_the_tree_unchanged(make, indices, values, error, match):
+    tree = make(10, track_min=True)
     tree.update([1, 2], [1.0, 2.0])
-    before = tree._sums.copy(), tree._mins.copy()
     with pytest.raises(error, match=match):
         tree.update(indices, values)
-    np.testing.assert_array_equal(before[0], tree._sums)
-    np.testing.assert_array_equal(before[1], tree._mins)
+    assert tree.leaves.tolist() == [0.0, 1.0, 2.0] + [0.0] * 7
+    assert (tree.total, tree.min) == (3.0, 1.0)
+    assert tree.find([0.5, 1.5, 3.0]).tolist() == [1, 2, 2]
 
 
 def test_extreme_but_valid_priorities_and_queries():

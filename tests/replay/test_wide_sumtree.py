@@ -179,49 +179,6 @@ def test_rebuild_from_leaves_is_bit_identical_to_the_update_history():
         assert tree.total == rebuilt.total
 
 
-def test_min_tracks_the_smallest_positive_priority():
-    tree = WideSumTree(50, fanout=3, root_width=3, track_min=True)
-    assert tree.min == math.inf
-    tree.update([4, 10, 20], [3.0, 0.5, 2.0])
-    assert tree.min == 0.5
-    tree.update([10], [0.0])  # emptied: ignored by min
-    assert tree.min == 2.0
-    with pytest.raises(AttributeError, match="track_min"):
-        _ = WideSumTree(5).min
-
-
-def test_leaves_view_is_read_only():
-    tree = WideSumTree(5)
-    with pytest.raises(ValueError):
-        tree.leaves[0] = 1.0
-
-
-@pytest.mark.parametrize(
-    ("indices", "values", "error", "match"),
-    [
-        ([0, 1], [1.0, -0.5], ValueError, ">= 0"),
-        ([0, 1], [1.0, np.nan], ValueError, "finite"),
-        ([0, 1], [np.inf, 1.0], ValueError, "finite"),
-        ([0, 1], [1.0], ValueError, "shape"),
-        ([0, 10], [1.0, 1.0], ValueError, r"\[0, 10\)"),
-        ([-1], [1.0], ValueError, r"\[0, 10\)"),
-        ([0.0], [1.0], TypeError, "integers"),
-        ([True], [1.0], TypeError, "integers"),
-        ([[0, 1]], [[1.0, 1.0]], ValueError, "1-D"),
-        ([0], ["x"], TypeError, "real numbers"),
-    ],
-)
-def test_bad_updates_raise_and_leave_the_tree_unchanged(indices, values, error, match):
-    tree = WideSumTree(10, fanout=2, root_width=2, track_min=True)
-    tree.update([1, 2], [1.0, 2.0])
-    before = [a.copy() for a in tree._levels + tree._mins]
-    with pytest.raises(error, match=match):
-        tree.update(indices, values)
-    for a, b in zip(before, tree._levels + tree._mins, strict=True):
-        np.testing.assert_array_equal(a, b)
-    assert tree.total == 3.0
-
-
 def test_bad_queries_raise():
     tree = WideSumTree(10)
     with pytest.raises(ValueError, match="empty"):
