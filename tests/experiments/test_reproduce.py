@@ -85,13 +85,17 @@ def test_plan_selection_and_quick_budget():
         ({"only": ["table3"]}, "unknown experiment 'table3'; known: table2"),
         ({"maps": ["40x40-1"]}, "unknown map '40x40-1'; known: 20x20-1"),
         ({"methods": ["rrt"]}, "unknown method 'rrt'; known: astar-4"),
-        ({"seeds": 0}, "seeds must be an int >= 1"),
-        ({"seeds": True}, "seeds must be an int >= 1"),
+        ({"seeds": 0}, r"seeds must be a positive int \(>= 1\)"),
     ],
 )
 def test_plan_refuses_unknown_names(kwargs, message):
     with pytest.raises(ValueError, match=message):
         plan("quick", **kwargs)
+
+
+def test_plan_refuses_a_seed_count_that_is_not_an_int():
+    with pytest.raises(TypeError, match="seeds must be an int, got bool True"):
+        plan("quick", seeds=True)
 
 
 def test_plan_refuses_unknown_budget():
@@ -402,8 +406,8 @@ def test_cli_runs_a_selection(tmp_path):
         (["--only", "table2,fig99"], "unknown experiment 'fig99'; known: table2, paths"),
         (["--maps", "20x20-9"], "unknown map '20x20-9'"),
         (["--methods", "astar"], "unknown method 'astar'; known: astar-4"),
-        (["--jobs", "0"], "jobs must be an int >= 1"),
-        (["--seeds", "-1"], "seeds must be an int >= 1"),
+        (["--jobs", "0"], "jobs must be a positive int (>= 1)"),
+        (["--seeds", "-1"], "seeds must be a positive int (>= 1)"),
         (["--budget", "huge"], "invalid choice: 'huge'"),
     ],
 )
