@@ -6,11 +6,14 @@ curiousq, e.g. a git worktree of an older commit), alternating between the
 two so that both see the same machine load, and prints medians and the ratio
 new / baseline (< 1: the working tree is faster).
 
-What is timed, each in a fresh subprocess per repeat with one BLAS thread:
+What is timed, each in a fresh subprocess per repeat with one BLAS thread, in
+CPU time (``time.process_time``: with one thread it is the wall time of an
+idle machine, and other processes on a shared machine disturb it less):
 
 - ``update``: one :meth:`curiousq.agents.Agent.update` of the ``improved``
   preset (Double DQN, dueling max head, prioritized replay, ICM, batch 64),
-  after 3 episodes of training filled part of the memory, in microseconds;
+  after 3 episodes of training filled part of the memory, in microseconds
+  (the median of 10 blocks of updates in each process);
 - ``train step``: :func:`curiousq.agents.train` for a few episodes on the
   20x20-1 map (acting, the environment step, storing, one update per step),
   in microseconds per environment step.
@@ -46,17 +49,21 @@ def agent_after(episodes, seed=0):
     return agent, env, log
 
 agent, env, _ = agent_after(3)
-agent.update()  # warm
-start = time.perf_counter()
-for _ in range({updates}):
-    agent.update()
-update_us = (time.perf_counter() - start) / {updates} * 1e6
+for _ in range(20):
+    agent.update()  # warm
+blocks = []
+for _ in range(10):  # the median of 10 blocks: one slow moment does not move it
+    start = time.process_time()
+    for _ in range({updates} // 10):
+        agent.update()
+    blocks.append((time.process_time() - start) / ({updates} // 10) * 1e6)
+update_us = sorted(blocks)[5]
 
 env = make_env("improved", "20x20-1")
 agent = make_agent("improved", env, seed=1)
-start = time.perf_counter()
+start = time.process_time()
 log = train(agent, env, {episodes}, eval_every=None, progress=False)
-elapsed = time.perf_counter() - start
+elapsed = time.process_time() - start
 steps = agent.env_steps
 print(json.dumps({{"update_us": update_us, "step_us": elapsed / steps * 1e6, "steps": steps}}))
 """
