@@ -103,6 +103,10 @@ class CellPath(Sequence):
 class GridWorld:
     """The grid world of the paper's experiments, with Gymnasium's API.
 
+    The settings, with ``max_steps`` filled in, are ``env.settings``; each
+    field is also an attribute (``env.connectivity``, ``env.rewards``, ...).
+    :meth:`paper` and :meth:`improved` build the two named set-ups.
+
     Parameters
     ----------
     grid_map : GridMap
@@ -112,10 +116,6 @@ class GridWorld:
     **changes
         Fields of :class:`~curiousq.envs.settings.WorldSettings` to change,
         e.g. ``GridWorld(m, sensing="flags", slip=0.1)``.
-
-    The settings, with ``max_steps`` filled in, are ``env.settings``; each
-    field is also an attribute (``env.connectivity``, ``env.rewards``, ...).
-    :meth:`paper` and :meth:`improved` build the two named set-ups.
 
     Examples
     --------
