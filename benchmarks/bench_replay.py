@@ -178,7 +178,7 @@ def per_choice_op(per: PrioritizedReplay, prio: np.ndarray, rng: np.random.Gener
     def op():
         total = prio.sum()
         idx = rng.choice(n, B, p=prio / total)
-        _batch = store._gather(idx)
+        _batch = store.gather(idx)
         _weights = (n * prio[idx] / total) ** -BETA
         _weights /= _weights.max()  # normalize='batch', the default
         td = td_errors(rng, B)

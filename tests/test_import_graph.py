@@ -68,3 +68,46 @@ def test_the_walk_finds_private_imports_and_calls():
         "m.py:4: import curiousq.replay._tree",
         "m.py:5: nn._x",
     ]
+
+
+# The module contract of curiousq.nn (documented in curiousq/nn/module.py): a container
+# checks its input once and calls its children through these unchecked methods.
+MODULE_PROTOCOL = {"_forward", "_backward", "_backward_params", "_bind", "_clear_cache"}
+
+
+def private_calls(source: str, where: str) -> list[str]:
+    """Calls of another object's private method, ``x._name(...)`` with ``x`` not ``self``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)):
+            continue
+        owner, name = node.func.value, node.func.attr
+        if not _private(name) or name in MODULE_PROTOCOL:
+            continue
+        if isinstance(owner, ast.Name) and owner.id in ("self", "cls"):
+            continue
+        if isinstance(owner, ast.Call) and ast.unparse(owner) == "super()":
+            continue
+        found.append(f"{where}:{node.lineno}: {ast.unparse(node.func)}")
+    return found
+
+
+def test_no_object_calls_a_private_method_of_another():
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        found += private_calls(path.read_text(), path.relative_to(PACKAGE.parent).as_posix())
+    assert not found, "private methods called on other objects:\n" + "\n".join(found)
+
+
+def test_the_call_walk_finds_a_private_call_on_another_object():
+    source = (
+        "self._mine()\n"
+        "super()._setup()\n"
+        "layer._forward(x)\n"  # the nn module contract
+        "self.replay._update(i)\n"
+        "np.random._seed()\n"
+    )
+    assert private_calls(source, "m.py") == [
+        "m.py:4: self.replay._update",
+        "m.py:5: np.random._seed",
+    ]

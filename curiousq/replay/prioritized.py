@@ -334,7 +334,7 @@ class PrioritizedReplay:
         min_prob = self.tree.min / total if self.normalize == "buffer" else None
         weights = _weights(probs, n, self.beta, self.normalize, min_prob)
         self.step += 1
-        return self.buffer._gather(idx), idx, weights.astype(self.buffer.dtype, copy=False)
+        return self.buffer.gather(idx), idx, weights.astype(self.buffer.dtype, copy=False)
 
     def update_priorities(self, indices: object, td_errors: object) -> None:
         """Set ``p_i = (|delta_i| + eps) ** alpha`` for the given slots.
