@@ -9,12 +9,34 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from replay_stats import chi_square_p_value
+from tree_checks import check_queries_land_on_valid_leaves, check_random_updates
 
 import curiousq.replay.sumtree as sumtree_module
 from curiousq.replay import SumTree, WideSumTree
 
 # Capacities that are and are not powers of two, depths 0 to 17.
 CAPACITIES = [1, 2, 5, 8, 33, 1000, 2000, 70_000, 100_003]
+
+
+def wide(fanout: int, root_width: int):
+    """A maker of WideSumTrees of one shape, called like SumTree(capacity, **kw)."""
+    return lambda capacity, **kw: WideSumTree(capacity, fanout, root_width, **kw)
+
+
+# The public behaviour both trees share is tested once, on both: the binary tree
+# at several capacities, the wide tree at several shapes (capacity, fan-out, root
+# width), depths 0 to 5. Each file checks its own tree's inner nodes.
+TREE_CASES = [pytest.param(SumTree, c, id=f"binary-{c}") for c in CAPACITIES] + [
+    pytest.param(wide(f, r), c, id=f"wide-{c}-{f}-{r}")
+    for c, f, r in [
+        (1, 2, 2),
+        (5, 2, 2),
+        (33, 32, 32),
+        (1024, 32, 32),
+        (100, 3, 5),
+        (70_000, 16, 64),
+    ]
+]
 
 
 def check_invariants(tree: SumTree) -> None:
@@ -34,26 +56,15 @@ def check_invariants(tree: SumTree) -> None:
         assert tree.min == (positive.min() if positive.size else math.inf)
 
 
-def check_queries_land_on_valid_leaves(tree: SumTree, queries) -> None:
-    leaves = np.array(tree.leaves)
-    got = tree.find(queries)
-    assert got.dtype == np.int64 and got.shape == (len(queries),)
-    assert np.all(got < tree.capacity)
-    assert np.all(leaves[got] > 0), "returned a leaf of priority 0"
-    # The leaf's interval [sum(p[:i]), sum(p[:i+1])) holds q, up to rounding.
-    slack = tree.total * 1e-12
-    for q, i in zip(queries, got, strict=True):
-        assert math.fsum(leaves[:i]) - slack <= q <= math.fsum(leaves[: i + 1]) + slack
-
-
-@pytest.mark.parametrize("capacity", CAPACITIES)
-def test_find_matches_a_brute_force_search(capacity):
+@pytest.mark.parametrize(("make", "capacity"), TREE_CASES)
+def test_find_matches_a_brute_force_search(make, capacity):
     rng = np.random.default_rng(capacity)
-    tree = SumTree(capacity, track_min=True)
+    tree = make(capacity, track_min=True)
     values = rng.random(capacity) * (rng.random(capacity) < 0.7)  # about 30 % zeros
     values[rng.integers(capacity)] = 0.5  # at least one positive leaf
     tree.update(np.arange(capacity), values)
-    check_invariants(tree)
+    assert tree.total == pytest.approx(math.fsum(values), rel=1e-12, abs=0)
+    assert tree.min == values[values > 0].min()
     q = rng.random(2000) * tree.total
     # searchsorted on the cumsum is the reference away from boundaries
     want = np.searchsorted(np.cumsum(values), q, side="right")
@@ -62,10 +73,10 @@ def test_find_matches_a_brute_force_search(capacity):
     assert np.all(values[got] > 0)
 
 
-@pytest.mark.parametrize("capacity", CAPACITIES)
-def test_edges_zero_total_and_just_below_total(capacity):
+@pytest.mark.parametrize(("make", "capacity"), TREE_CASES)
+def test_edges_zero_total_and_just_below_total(make, capacity):
     rng = np.random.default_rng(1)
-    tree = SumTree(capacity)
+    tree = make(capacity)
     # Only the first leaves are positive, as in a replay buffer not yet full.
     filled = max(1, capacity // 3)
     tree.update(np.arange(filled), rng.random(filled) + 1e-3)
@@ -78,8 +89,11 @@ def test_edges_zero_total_and_just_below_total(capacity):
     check_queries_land_on_valid_leaves(tree, queries)
 
 
-def test_query_at_total_skips_trailing_zero_leaves_and_subtrees():
-    tree = SumTree(64)
+@pytest.mark.parametrize(
+    "make", [SumTree, wide(2, 2), wide(4, 4)], ids=["binary", "wide2", "wide4"]
+)
+def test_query_at_total_skips_trailing_zero_leaves_and_subtrees(make):
+    tree = make(64)
     tree.update([0, 1, 2, 3], [1.0, 2.0, 0.0, 0.0])
     assert tree.find([tree.total, 2.9999999999999996, 1.0, 0.999]).tolist() == [1, 1, 1, 0]
 
@@ -102,19 +116,20 @@ def test_guard_survives_inner_sums_that_drifted_from_the_leaves():
         assert np.all(got < filled)
 
 
-def test_huge_dynamic_range_still_gives_valid_leaves():
-    tree = SumTree(200)
+@pytest.mark.parametrize("make", [SumTree, wide(4, 4)], ids=["binary", "wide"])
+def test_huge_dynamic_range_still_gives_valid_leaves(make):
+    tree = make(200)
     values = np.where(np.arange(200) % 2 == 0, 1e15, 1e-15)
     values[150:] = 0.0
     tree.update(np.arange(200), values)
-    check_invariants(tree)
     total = tree.total
     q = np.concatenate([[0.0, total, np.nextafter(total, 0)], np.linspace(0, total, 300)])
     assert np.all(values[tree.find(q)] > 0)
 
 
-def test_repeated_index_last_value_wins_and_no_negative_zero():
-    tree = SumTree(10)
+@pytest.mark.parametrize("make", [SumTree, wide(2, 2)], ids=["binary", "wide"])
+def test_repeated_index_last_value_wins_and_no_negative_zero(make):
+    tree = make(10)
     tree.update([3, 3, 5, 3], [1.0, 2.0, 4.0, 7.0])
     assert tree.get([3, 5]).tolist() == [7.0, 4.0]
     assert tree.total == 11.0
@@ -138,11 +153,7 @@ def test_rebuild_from_leaves_is_bit_identical_to_the_update_history():
         np.testing.assert_array_equal(tree._mins, rebuilt._mins)
 
 
-# The public behaviour both trees share (the wide one in the shape of a binary tree).
-TREES = {
-    "binary": SumTree,
-    "wide": lambda capacity, **kw: WideSumTree(capacity, fanout=3, root_width=3, **kw),
-}
+TREES = {"binary": SumTree, "wide": wide(3, 3)}
 
 
 @pytest.mark.parametrize("make", TREES.values(), ids=TREES.keys())
@@ -207,8 +218,9 @@ def test_extreme_but_valid_priorities_and_queries():
     assert np.signbit(tree.leaves).tolist() == [False] * 4
 
 
-def test_bad_queries_raise():
-    tree = SumTree(10)
+@pytest.mark.parametrize("make", [SumTree, WideSumTree], ids=["binary", "wide"])
+def test_bad_queries_raise(make):
+    tree = make(10)
     with pytest.raises(ValueError, match="empty"):
         tree.find([0.0])
     tree.update([0], [2.0])
@@ -238,11 +250,20 @@ def test_depth_is_the_number_of_levels_below_the_root():
 
 
 # ------------------------------------------------------------------ sample
-@pytest.mark.parametrize("capacity", [7, 33, 1000, 2000])
+SAMPLE_CASES = [pytest.param(SumTree, c, id=f"binary-{c}") for c in (7, 33, 1000, 2000)] + [
+    pytest.param(wide(f, r), c, id=f"wide-{c}-{f}-{r}")
+    for c, f, r in [(7, 32, 4096), (33, 32, 32), (1000, 4, 4), (2000, 32, 4096), (5000, 16, 64)]
+]
+BOTH = pytest.mark.parametrize(
+    "make", [SumTree, wide(16, 64), wide(3, 5)], ids=["binary", "wide16", "wide3"]
+)
+
+
+@pytest.mark.parametrize(("make", "capacity"), SAMPLE_CASES)
 @pytest.mark.parametrize("stratified", [True, False])
-def test_sample_frequencies_match_the_priorities_chi_square(capacity, stratified):
+def test_sample_frequencies_match_the_priorities_chi_square(make, capacity, stratified):
     rng = np.random.default_rng(capacity)
-    tree = SumTree(capacity)
+    tree = make(capacity)
     p = rng.uniform(0.1, 3.0, capacity) * (rng.random(capacity) < 0.8)  # some zeros
     p[0] = 1.0
     tree.update(np.arange(capacity), p)
@@ -259,28 +280,33 @@ def test_sample_frequencies_match_the_priorities_chi_square(capacity, stratified
     assert chi_square_p_value(counts[positive], np.full(expected.size, 1 / expected.size)) < 1e-6
 
 
-def test_stratified_sample_puts_one_draw_in_each_segment():
+@BOTH
+def test_stratified_sample_puts_one_draw_in_each_segment(make):
     # Equal priorities and as many draws as leaves: segment b holds exactly leaf b.
     for capacity in (64, 300):
-        tree = SumTree(capacity)
+        tree = make(capacity)
         tree.update(np.arange(capacity), np.full(capacity, 0.5))
         for seed in range(5):
             got = tree.sample(capacity, np.random.default_rng(seed))
             np.testing.assert_array_equal(got, np.arange(capacity))
 
 
-def test_sample_is_the_descent_of_its_documented_queries():
-    tree = SumTree(5000)
+@BOTH
+def test_sample_is_the_descent_of_its_documented_queries(make):
+    tree = make(5000)
     tree.update(np.arange(5000), np.random.default_rng(0).random(5000))
     for stratified in (True, False):
         got = tree.sample(50, np.random.default_rng(7), stratified=stratified)
         u = np.random.default_rng(7).random(50)
         q = (np.arange(50) + u) * (tree.total / 50) if stratified else u * tree.total
         np.testing.assert_array_equal(got, tree.find(q))
+        again = tree.sample(50, np.random.default_rng(7), stratified=stratified)
+        np.testing.assert_array_equal(got, again)  # same seed, same leaves
 
 
-def test_sample_refuses_bad_arguments_and_an_empty_tree():
-    tree = SumTree(10)
+@BOTH
+def test_sample_refuses_bad_arguments_and_an_empty_tree(make):
+    tree = make(10)
     rng = np.random.default_rng(0)
     with pytest.raises(ValueError, match="empty"):
         tree.sample(4, rng)
@@ -297,32 +323,10 @@ def test_sample_refuses_bad_arguments_and_an_empty_tree():
 
 
 # ----------------------------------------------------------- property tests
-priorities = st.one_of(
-    st.just(0.0),
-    st.floats(1e-12, 1e12, allow_nan=False, allow_infinity=False),
-    st.floats(0.0, 1.0),
-)
-
-
 @settings(max_examples=60, deadline=None)
 @given(capacity=st.integers(1, 300), data=st.data())
 def test_invariants_hold_under_random_update_sequences(capacity, data):
-    tree = SumTree(capacity, track_min=True)
-    reference = np.zeros(capacity)
-    for _ in range(data.draw(st.integers(1, 15), label="n_updates")):
-        idx = data.draw(st.lists(st.integers(0, capacity - 1), min_size=1, max_size=20))
-        vals = data.draw(st.lists(priorities, min_size=len(idx), max_size=len(idx)))
-        tree.update(idx, vals)
-        for i, v in zip(idx, vals, strict=True):
-            reference[i] = v  # sequential semantics: the last write wins
-        np.testing.assert_array_equal(tree.leaves, reference)
-        check_invariants(tree)
-        if tree.total > 0:
-            total = tree.total
-            u = data.draw(st.floats(0.0, 1.0))
-            check_queries_land_on_valid_leaves(
-                tree, [0.0, total, np.nextafter(total, 0.0), u * total]
-            )
+    check_random_updates(SumTree(capacity, track_min=True), data, check_invariants)
 
 
 def test_module_doctests():
