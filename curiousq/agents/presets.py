@@ -53,10 +53,15 @@ from typing import Any
 from curiousq.agents.agent import Agent
 from curiousq.agents.config import AgentConfig
 from curiousq.agents.tabular import double_q_agent
-from curiousq.envs import GridMap, GridWorld, Rewards, load_map
+from curiousq.envs import (
+    IMPROVED_REWARDS,
+    PAPER_REWARDS,
+    GridMap,
+    GridWorld,
+    load_map,
+    preset_max_steps,
+)
 from curiousq.tabular import DoubleQLearning
-
-HORIZON = 4  # max_steps = HORIZON * (rows + cols)
 
 
 @dataclass(frozen=True)
@@ -85,8 +90,8 @@ IMPROVEMENTS: tuple[Improvement, ...] = (
         "rewards scaled to about 1",
         "env",
         "rewards",
-        Rewards(goal=500.0, collision=-50.0),
-        Rewards(goal=1.0, collision=-0.1, step=-0.01),
+        PAPER_REWARDS,
+        IMPROVED_REWARDS,
         "+1 / -0.1 and a step cost of 0.01: Q-values of order 1 suit Adam at lr 1e-4 "
         "and the small network, and the step cost makes shorter paths pay.",
     ),
@@ -173,7 +178,7 @@ PAPER_ENV: dict[str, Any] = {
     "observation": "paper",
     "angle": "goal",
     "sensing": None,
-    "rewards": Rewards(goal=500.0, collision=-50.0),
+    "rewards": PAPER_REWARDS,
     "collision": "end",
     "random_start": 0.0,
 }
@@ -284,8 +289,7 @@ def make_env(preset: str | Preset, grid_map: GridMap | str, **env_overrides: Any
         grid_map = load_map(grid_map)
     if not isinstance(grid_map, GridMap):
         raise TypeError(f"grid_map must be a GridMap or a map name, got {type(grid_map).__name__}")
-    rows, cols = grid_map.shape
-    kwargs = {"max_steps": HORIZON * (rows + cols), **p.env, **env_overrides}
+    kwargs = {"max_steps": preset_max_steps(grid_map), **p.env, **env_overrides}
     return GridWorld(grid_map, **kwargs)
 
 
