@@ -166,6 +166,89 @@ def annealed_beta(step: int, beta_start: float = 0.4, beta_steps: int = 100_000)
     return beta_start + (1.0 - beta_start) * min(step / beta_steps, 1.0)
 
 
+class TreeAdapter:
+    """A sum tree of your own (``update``, ``total``, ``find``) as prioritized replay uses one.
+
+    :class:`PrioritizedReplay` calls ``update_unchecked``, ``sample``,
+    ``total``, ``leaves`` and ``min`` on its tree; this adapter provides them
+    from the three methods a textbook sum tree has. It keeps a copy of the
+    priorities it wrote (``leaves``, for ``P(i)`` and ``min``) and draws the
+    same stratified queries as :meth:`SumTree.sample <curiousq.replay.SumTree.sample>`,
+    ``q_b = (b + U_b) * total / B`` (capped at ``total``), answered by the
+    tree's ``find``. A leaf that ``find`` returns outside ``[0, capacity)`` or
+    of priority 0 is a ``ValueError`` naming the tree.
+
+    Parameters
+    ----------
+    tree : object
+        With ``update(indices, values)``, a ``total`` attribute or property,
+        and ``find(prefix_sums) -> leaves``.
+    capacity : int
+        The buffer's capacity.
+    fanout, root_width : int
+        Kept for the buffer's settings only.
+    """
+
+    def __init__(self, tree: object, capacity: int, fanout: int, root_width: int) -> None:
+        for name in ("update", "find"):
+            if not callable(getattr(tree, name, None)):
+                raise TypeError(f"tree must have an {name}() method, got {type(tree).__name__}")
+        if not hasattr(tree, "total"):
+            raise TypeError(f"tree must have a total, got {type(tree).__name__}")
+        self.tree = tree
+        self.capacity = positive_int(capacity, "capacity")
+        self.fanout, self.root_width = fanout, root_width
+        self.track_min = False
+        self._leaves = np.zeros(self.capacity)
+
+    @property
+    def leaves(self) -> np.ndarray:
+        """The priorities written so far, shape (capacity,) (read-only view)."""
+        view = self._leaves[:]
+        view.flags.writeable = False
+        return view
+
+    @property
+    def total(self) -> float:
+        """The tree's own total."""
+        return float(self.tree.total)
+
+    @property
+    def min(self) -> float:
+        """Smallest positive priority written (``inf`` if none)."""
+        positive = self._leaves[self._leaves > 0]
+        return float(positive.min()) if positive.size else math.inf
+
+    def update_unchecked(self, indices: np.ndarray, values: np.ndarray) -> None:
+        """``tree.update(indices, values)``; the copy keeps the last value of a repeated slot."""
+        last = indices.size - 1 - np.unique(indices[::-1], return_index=True)[1]
+        self._leaves[indices[last]] = values[last]
+        self.tree.update(indices, values)
+
+    def sample(self, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        """``batch_size`` stratified queries answered by ``tree.find``, as int64 (B,)."""
+        total = self.total
+        u = rng.random(batch_size)
+        q = np.minimum((np.arange(batch_size) + u) * (total / batch_size), total)
+        found = np.asarray(self.tree.find(q))
+        if found.shape != (batch_size,) or found.dtype.kind not in "iu":
+            raise ValueError(
+                f"{type(self.tree).__name__}.find returned {found.dtype} of shape "
+                f"{found.shape}, expected {batch_size} integer leaves"
+            )
+        idx = found.astype(np.int64)
+        bad = (idx < 0) | (idx >= self.capacity)
+        if not bad.any():
+            bad = self._leaves[idx] <= 0
+        if bad.any():
+            b = int(np.argmax(bad))
+            raise ValueError(
+                f"{type(self.tree).__name__}.find({q[b]!r}) returned leaf {idx[b]}, "
+                "which is outside the buffer or has priority 0"
+            )
+        return idx
+
+
 class PrioritizedReplay:
     """Proportional prioritized replay over a :class:`ReplayBuffer` and a :class:`WideSumTree`.
 
@@ -191,6 +274,15 @@ class PrioritizedReplay:
         Storage type of observations and rewards, and type of the weights.
     seed : int, optional; rng : numpy.random.Generator, optional
         One generator serves storage and sampling.
+    tree : sum tree, optional
+        Your own sum tree instead of the default :class:`WideSumTree` (the
+        seam of notebook 05's sum-tree exercise): any object with
+        ``update(indices, values)``, ``total`` and ``find(prefix_sums)`` over
+        at least ``capacity`` leaves, all 0 at the start, e.g.
+        :class:`~curiousq.replay.SumTree`. It is wrapped in a
+        :class:`TreeAdapter` (``fanout`` and ``root_width`` are then unused,
+        and :meth:`load_state_dict` is refused). Default ``None``: the wide
+        tree, bit for bit as before.
 
     Attributes
     ----------
@@ -230,6 +322,7 @@ class PrioritizedReplay:
         dtype: type | np.dtype = np.float64,
         seed: int | None = None,
         rng: np.random.Generator | None = None,
+        tree: object | None = None,
     ):
         self.alpha = _unit(alpha, "alpha")
         self.beta_start = _unit(beta_start, "beta_start")
@@ -237,9 +330,12 @@ class PrioritizedReplay:
         self.eps = _positive(eps, "eps")
         self.normalize = one_of(normalize, "normalize", NORMALIZE)
         self.buffer = ReplayBuffer(capacity, obs_shape, dtype=dtype, seed=seed, rng=rng)
-        self.tree = WideSumTree(
-            self.buffer.capacity, fanout, root_width, track_min=normalize == "buffer"
-        )
+        if tree is None:
+            self.tree = WideSumTree(
+                self.buffer.capacity, fanout, root_width, track_min=normalize == "buffer"
+            )
+        else:
+            self.tree = TreeAdapter(tree, self.buffer.capacity, fanout, root_width)
         self.max_priority = 1.0
         self.step = 0
 
@@ -420,7 +516,11 @@ class PrioritizedReplay:
         ValueError
             A key is missing, a setting differs, or the priorities do not fit;
             nothing is changed.
+        TypeError
+            The buffer was built with your own ``tree`` (it cannot be rebuilt).
         """
+        if isinstance(self.tree, TreeAdapter):
+            raise TypeError("load_state_dict needs the default tree (this buffer has tree=...)")
         for key, mine in self._settings().items():
             if key not in state:
                 raise ValueError(f"state is missing key {key!r}")
