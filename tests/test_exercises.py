@@ -9,6 +9,10 @@ import pytest
 from curiousq.exercises import EXERCISES, check, reveal
 
 NAMES = sorted(EXERCISES)
+# the exercises whose reference is an answer (a bug exercise's reference is the implementation
+# the student's test runs on); the compared ones have cases to compare on
+ANSWERED = sorted(n for n, ex in EXERCISES.items() if ex.kind != "bug")
+COMPARED = sorted(n for n, ex in EXERCISES.items() if ex.kind == "write" and ex.cases is not None)
 
 
 def perturbed(value):
@@ -21,22 +25,22 @@ def perturbed(value):
     return arr + 1e-3
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ANSWERED)
 def test_the_reference_passes(name, capsys):
     assert check(name, EXERCISES[name].reference) is True
     assert f"✓ {name}" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", COMPARED)
 def test_a_wrong_answer_fails(name):
     reference = EXERCISES[name].reference
-    with pytest.raises(AssertionError, match=f"{name}: case 0 differs"):
+    with pytest.raises(AssertionError, match=f"{name}: (edge|random) case 0 differs"):
         check(name, lambda **kw: perturbed(reference(**kw)))
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_a_stub_is_not_done_yet(name, capsys):
-    def stub(**kwargs):
+    def stub(*args, **kwargs):
         raise NotImplementedError
 
     assert check(name, stub) is False
@@ -46,6 +50,8 @@ def test_a_stub_is_not_done_yet(name, capsys):
 @pytest.mark.parametrize("name", NAMES)
 def test_cases_are_seeded(name):
     ex = EXERCISES[name]
+    if ex.cases is None:
+        pytest.skip("no random cases")
     a = ex.cases(np.random.default_rng([0, 3]))
     b = ex.cases(np.random.default_rng([0, 3]))
     assert a.keys() == b.keys()
@@ -87,7 +93,8 @@ def test_bad_arguments():
 
 
 def test_every_notebook_has_exercises():
-    assert {ex.notebook for ex in EXERCISES.values()} == {f"{i:02d}" for i in range(11)}
+    # 00-10 since the first course; 11's exercises join as they are written
+    assert {ex.notebook for ex in EXERCISES.values()} >= {f"{i:02d}" for i in range(11)}
 
 
 def test_reveal(capsys):
