@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from curiousq.equations import core
-from curiousq.validate import finite_number, positive_int
+from curiousq.validate import finite_number, one_of, positive_int
 
 ArrayLike = np.ndarray | float | int
 
@@ -546,7 +546,11 @@ def hoeffding_uncertainty(p: ArrayLike, counts: ArrayLike) -> np.ndarray | float
     return float(u) if np.ndim(u) == 0 else u
 
 
-def ucb_uncertainty(t: int, counts: ArrayLike) -> np.ndarray | float:
+UCB_PLUS_ONE = ("count", "denominator")
+"""The two readings of eq. 15's "+1" (see :func:`ucb_uncertainty`)."""
+
+
+def ucb_uncertainty(t: int, counts: ArrayLike, plus_one: str = "count") -> np.ndarray | float:
     r"""Eq. 15: the uncertainty bonus, eq. 14 with :math:`p = 1/t` and the paper's +1.
 
     Eq. 14 (:func:`hoeffding_uncertainty`) solves eq. 13 for U:
@@ -562,17 +566,30 @@ def ucb_uncertainty(t: int, counts: ArrayLike) -> np.ndarray | float:
         Time step (number of selections so far, counting from 1).
     counts : array, shape (n_actions,) or (B, n_actions)
         How often each action was taken, ``>= 0``.
+    plus_one : {"count", "denominator"}, default "count"
+        Where the "+1" goes. The paper prints ``log t / 2(N(a_t)) + 1``
+        under the root, the extraction having lost the brackets: the default
+        (our reading) puts it on the count, :math:`2\,(N(a) + 1)`, so that
+        the bound is eq. 14 with one more (imagined) try; ``"denominator"``
+        reads the print literally, :math:`2\,N(a) + 1`. Both keep an untried
+        action finite.
 
     Examples
     --------
     >>> ucb_uncertainty(1, np.array([0, 3]))
     array([0., 0.])
+    >>> np.round(ucb_uncertainty(3, np.array([0, 1]), plus_one="denominator"), 4)
+    array([1.0481, 0.6051])
     """
     positive_int(t, "t")
+    one_of(plus_one, "plus_one", UCB_PLUS_ONE)
     counts = np.asarray(counts, dtype=np.float64)
     if np.any(counts < 0) or not np.all(np.isfinite(counts)):
         raise ValueError("counts must be finite and >= 0")
-    u = np.sqrt(np.log(float(t)) / (2.0 * (counts + 1.0)))
+    if plus_one == "count":
+        u = np.sqrt(np.log(float(t)) / (2.0 * (counts + 1.0)))
+    else:
+        u = np.sqrt(np.log(float(t)) / (2.0 * counts + 1.0))
     return float(u) if np.ndim(u) == 0 else u
 
 
@@ -582,6 +599,7 @@ def ucb_select(
     t: int,
     c: float = 1.0,
     rng: np.random.Generator | None = None,
+    plus_one: str = "count",
 ) -> np.ndarray | int:
     r"""Eq. 16-17: pick :math:`\arg\max_a [\,Q(a) + c\,U(a)\,]`; ``c = 0`` is greedy (eq. 16).
 
@@ -594,6 +612,8 @@ def ucb_select(
         Weight of the uncertainty (1 by default).
     rng : numpy.random.Generator, optional
         Breaks ties at random (see :func:`argmax_ties`).
+    plus_one : {"count", "denominator"}
+        The reading of eq. 15's "+1" (see :func:`ucb_uncertainty`).
 
     Examples
     --------
@@ -605,7 +625,7 @@ def ucb_select(
     counts = np.asarray(counts)
     if counts.shape != q.shape:
         raise ValueError(f"counts of shape {counts.shape} must match q of shape {q.shape}")
-    return argmax_ties(q + c * ucb_uncertainty(t, counts), rng)
+    return argmax_ties(q + c * ucb_uncertainty(t, counts, plus_one), rng)
 
 
 def count_bonus(counts: ArrayLike, kind: str = "inverse") -> np.ndarray | float:

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from curiousq.equations import argmax_ties, ucb_select, ucb_uncertainty
+from curiousq.equations import UCB_PLUS_ONE, argmax_ties, ucb_select, ucb_uncertainty
 from curiousq.explore._common import as_key, check_q, check_rng
-from curiousq.validate import finite_number, integer, positive_int
+from curiousq.validate import finite_number, integer, one_of, positive_int
 
 
 class UCB:
@@ -34,6 +34,10 @@ class UCB:
         Weight of the uncertainty (the paper: 1). ``c = 0`` is greedy (eq. 16).
     untried_first : bool
         Take untried actions first (see the module notes).
+    plus_one : {"count", "denominator"}, default "count"
+        The reading of eq. 15's "+1": on the count (ours) or on ``2 N(a)``
+        (the paper's print taken literally); see
+        :func:`curiousq.equations.ucb_uncertainty`.
 
     Notes
     -----
@@ -51,15 +55,20 @@ class UCB:
     [2, 1]
     """
 
-    def __init__(self, n_actions: int, c: float = 1.0, untried_first: bool = True) -> None:
+    def __init__(
+        self, n_actions: int, c: float = 1.0, untried_first: bool = True, plus_one: str = "count"
+    ) -> None:
         positive_int(n_actions, "n_actions")
+        self.plus_one = one_of(plus_one, "plus_one", UCB_PLUS_ONE)
         self.n_actions = int(n_actions)
         self.c = finite_number(c, "c", low=0.0)
         self.untried_first = bool(untried_first)
         self._counts: dict[object, np.ndarray] = {}
 
     def __repr__(self) -> str:
-        return f"UCB(n_actions={self.n_actions}, c={self.c}, untried_first={self.untried_first})"
+        extra = "" if self.plus_one == "count" else f", plus_one={self.plus_one!r}"
+        flags = f"untried_first={self.untried_first}{extra}"
+        return f"UCB(n_actions={self.n_actions}, c={self.c}, {flags})"
 
     def counts(self, key: object = None) -> np.ndarray:
         """``N(a)`` in the state ``key`` (a copy, int64, shape (n_actions,))."""
@@ -75,7 +84,7 @@ class UCB:
         """``Q(a) + c U(a)`` (eq. 17); ``+inf`` for untried actions when ``untried_first``."""
         q = self._check(q_values)
         n = self.counts(key)
-        score = q + self.c * ucb_uncertainty(int(n.sum()) + 1, n)
+        score = q + self.c * ucb_uncertainty(int(n.sum()) + 1, n, self.plus_one)
         if self.untried_first:
             score = np.where(n == 0, np.inf, score)
         return score
@@ -96,7 +105,7 @@ class UCB:
         n = self.counts(key)
         if self.untried_first and np.any(n == 0):
             return argmax_ties(np.where(n == 0, 1.0, 0.0), rng)
-        return ucb_select(q, n, int(n.sum()) + 1, self.c, rng)
+        return ucb_select(q, n, int(n.sum()) + 1, self.c, rng, self.plus_one)
 
     def update(self, action: int, key: object = None) -> None:
         """Count one selection of ``action`` in state ``key``."""
