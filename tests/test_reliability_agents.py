@@ -1,6 +1,7 @@
 """Deep agents at the edges: observe/act input, checkpoints that know their run, divergence."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from curiousq.agents import (
     save_checkpoint,
     train,
 )
+from curiousq.agents.guard import network_state
 from curiousq.envs import GridMap, Rewards
 from curiousq.nn import Adam, mlp
 from curiousq.nn.io import load_arrays
@@ -276,7 +278,9 @@ def test_divergence_guard_off_still_checks_finiteness():
     log = train(agent, env, 3, progress=False, eval_every=None, divergence_factor=None)
     assert len(log) == 3
     agent.optimizer.v[0] = np.inf  # overflowed: the step divides by it, the parameters stay finite
-    with pytest.raises(DivergenceError, match="episode 3: the Q network's Adam state v"):
+    with pytest.raises(
+        DivergenceError, match=r"episode 3 at step \d+: the Q network's Adam state v"
+    ):
         train(agent, env, 4, progress=False, eval_every=None, divergence_factor=None)
 
 
@@ -287,6 +291,92 @@ def test_a_healthy_run_is_not_stopped_and_gives_the_same_bits():
     log_b = train(b, env_b, 6, progress=False, eval_every=None, divergence_factor=None)
     np.testing.assert_array_equal(log_a["td_loss"], log_b["td_loss"])
     _state_equal(a, b)
+
+
+DEEP_PRESETS = ("paper", "improved", "dqn", "double_dqn", "dueling_double_dqn")
+ICM_LOSS_OR_REWARD = "the ICM diverged: batch mean curiosity reward"
+ABSURD_Q = "batch mean max Q"
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize(
+    ("preset", "blow_up", "what"),
+    [
+        ("dqn", {"lr": 1e3}, ABSURD_Q),
+        ("double_dqn", {"lr": 1e3}, ABSURD_Q),
+        ("dueling_double_dqn", {"lr": 1e3}, ABSURD_Q),
+        # lr is also the ICM's step size unless icm_lr is given: the ICM diverges first
+        ("improved", {"lr": 1e3}, ICM_LOSS_OR_REWARD),
+        ("improved", {"lr": 1e8}, ICM_LOSS_OR_REWARD),
+        ("improved", {"lr": 1e30, "huber": 1.0, "grad_clip": 10.0}, ICM_LOSS_OR_REWARD),
+        ("improved", {"lr": 1e3, "icm_lr": 1e-4}, ABSURD_Q),  # the Q network alone
+        ("improved", {"icm_lr": 1e30}, ICM_LOSS_OR_REWARD),  # the ICM alone
+        ("paper", {"lr": 1e3}, ICM_LOSS_OR_REWARD),
+        ("paper", {"lr": 1e3, "icm_lr": 1e-4}, ABSURD_Q),
+        ("paper", {"icm_lr": 1e30}, ICM_LOSS_OR_REWARD),
+    ],
+)
+def test_a_forced_blow_up_of_every_deep_preset_stops_naming_episode_and_step(preset, blow_up, what):
+    agent, env = _agent(preset, **blow_up)
+    episodes = 400 if preset == "paper" else 40  # the paper's episodes end at the first wall
+    with pytest.raises(
+        DivergenceError, match=r"training diverged in episode \d+ at step \d+: "
+    ) as info:
+        train(agent, env, episodes, progress=False, eval_every=None)
+    message = str(info.value)
+    assert what in message and "divergence_factor" in message
+    episode = int(message.split("episode ")[1].split(" ")[0])
+    assert episode == agent.episode < episodes - 1  # the episode it stopped in, early
+    # Stopped on finite values, before anything overflowed.
+    assert all(np.isfinite(array).all() for _, array in network_state(agent))
+
+
+@pytest.mark.parametrize("preset", DEEP_PRESETS)
+def test_an_overflowed_adam_state_names_the_episode_and_the_step_of_every_preset(preset):
+    agent, env = _agent(preset)
+    episodes = 0
+    while agent.learn_steps == 0:  # until the updates have begun
+        episodes += 1
+        train(agent, env, episodes, progress=False, eval_every=None, divergence_factor=None)
+    agent.optimizer.v[0] = np.inf  # the step divides by it: the parameters stay finite
+    with pytest.raises(DivergenceError) as info:
+        train(agent, env, episodes + 1, progress=False, eval_every=None, divergence_factor=None)
+    assert re.search(
+        rf"in episode {episodes} at step \d+: the Q network's Adam state v holds NaN or inf",
+        str(info.value),
+    )
+
+
+@pytest.mark.parametrize("preset", DEEP_PRESETS)
+def test_the_guard_never_stops_normal_training_and_changes_no_bit(preset):
+    a, env_a = _agent(preset)
+    b, env_b = _agent(preset)
+    episodes = 120 if preset == "paper" else 6
+    log_a = train(a, env_a, episodes, progress=False, eval_every=None)
+    log_b = train(b, env_b, episodes, progress=False, eval_every=None, divergence_factor=None)
+    assert a.learn_steps > 0
+    np.testing.assert_array_equal(log_a["td_loss"], log_b["td_loss"])
+    _state_equal(a, b)
+
+
+def test_the_curiosity_reward_does_not_raise_the_reward_scale():
+    from types import SimpleNamespace
+
+    from curiousq.agents.guard import DivergenceGuard
+
+    config = SimpleNamespace(gamma=0.9, e_scale=0.4, i_scale=0.6)
+    guard = DivergenceGuard(SimpleNamespace(config=config), factor=10.0)
+    guard.see_reward(-50.0, 0.0)  # R = 0.4 x 50 = 20
+    stats = {"q_max": 1.0, "td_loss": 1.0, "icm_forward": 1.0, "icm_inverse": 1.0}
+    guard.check_update({**stats, "intrinsic": 300.0}, 0, 5)  # 0.6 x 300 <= 10 x 20
+    with pytest.raises(DivergenceError, match="episode 0 at step 6: the ICM diverged"):
+        guard.check_update({**stats, "intrinsic": 400.0}, 0, 6)  # 240 > 200
+    assert guard.reward_scale == 20.0  # the curiosity reward did not move it
+    with pytest.raises(DivergenceError, match="ICM losses forward 5e\\+06"):
+        guard.check_update({**stats, "intrinsic": 0.0, "icm_forward": 5e6}, 0, 7)  # > (2000)^2
+    guard.check_update({**stats, "q_max": -2000.0, "intrinsic": 0.0}, 0, 8)  # |Q| <= 10 x 20 / 0.1
+    with pytest.raises(DivergenceError, match=r"max Q -2\.01e\+03.*\|Q\| <= 2e\+03"):
+        guard.check_update({**stats, "q_max": -2010.0, "intrinsic": 0.0}, 0, 9)
 
 
 # ------------------------------------------------------------- silently accepted

@@ -99,12 +99,14 @@ def train(
         Log to append to (default a new one, or the checkpoint's when resuming).
     divergence_factor : float > 1 or None, default :data:`DIVERGENCE_FACTOR`
         The divergence guard: with the reward scale ``R`` (the largest
-        ``|e_scale r_e| + |i_scale r_i|`` seen so far in this call, at least 1),
-        training stops when an update's batch mean of ``max_a Q`` exceeds
-        ``limit = divergence_factor * R / max(1 - gamma, 0.001)`` in absolute value or
-        its TD loss exceeds ``limit ** 2``; and, after every episode, when a
-        parameter or the Adam state (moments) of the Q network or the ICM is
-        not finite. None turns the size checks off (the finiteness checks stay).
+        ``|e_scale r_e| + |i_scale b|`` seen so far in this call, ``b`` the count
+        bonus, at least 1), training stops when an update's batch mean of
+        ``max_a Q`` exceeds ``limit = divergence_factor * R / max(1 - gamma, 0.001)``
+        in absolute value, its TD loss or an ICM loss exceeds ``limit ** 2``, or
+        its curiosity reward ``i_scale r_i`` exceeds ``divergence_factor * R``;
+        and, after every episode, when a parameter or the Adam state (moments)
+        of the Q network or the ICM is not finite. None turns the size checks
+        off (the finiteness checks stay).
         A tabular agent reports no update statistics: its table updates refuse
         to overflow instead.
 
