@@ -22,19 +22,40 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import math
 import multiprocessing
 import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from tqdm.auto import tqdm
 
-from curiousq.experiments.records import RecordLock, read_record, spec_hash, write_record
+from curiousq.experiments.records import (
+    RecordLock,
+    check_record,
+    load_json,
+    lock_timeout,
+    read_record,
+    reject_record,
+    spec_hash,
+    write_record,
+)
 from curiousq.experiments.report import FIG9_METHODS
-from curiousq.experiments.units import METHODS, MOVING_METHODS, STATIC_METHODS, Unit, run_unit
+from curiousq.experiments.units import (
+    METHODS,
+    MOVING_METHODS,
+    STATIC_METHODS,
+    Unit,
+    record_problem,
+    run_unit,
+)
 from curiousq.validate import positive_int
 
 STATIC_MAPS = tuple(f"{n}x{n}-{i}" for n in (20, 25, 30) for i in (1, 2, 3, 4))
@@ -175,6 +196,13 @@ def _methods_of(experiment: str) -> tuple[str, ...]:
     }.get(experiment, STATIC_METHODS)
 
 
+MAX_SEEDS = 100
+"""The most seeds a plan may ask for (the paper runs 3): more is refused before planning."""
+
+MAX_UNITS = 20_000
+"""The most units one plan may hold (``full`` with 3 seeds has about 500)."""
+
+
 def plan(
     budget: str | Budget = "quick",
     *,
@@ -190,10 +218,16 @@ def plan(
     budget : "quick", "full" or a Budget
     only : experiment names (default: all of :data:`EXPERIMENTS`)
     maps, methods : names to keep (default: all)
-    seeds : int >= 1, optional
+    seeds : int in [1, MAX_SEEDS], optional
         Seeds 0 .. seeds-1 of every seeded method (default: the budget's).
         Methods whose result does not depend on a seed (A*, Dijkstra, the
         any-angle optimum) run once, with seed 0.
+
+    Raises
+    ------
+    ValueError
+        An unknown name, ``seeds`` above :data:`MAX_SEEDS`, or a plan of more
+        than :data:`MAX_UNITS` distinct units (counted before any is made).
     """
     if isinstance(budget, str):
         if budget not in BUDGETS:
@@ -209,10 +243,16 @@ def plan(
     if seeds is None:
         seeds = budget.seeds
     seeds = positive_int(seeds, "seeds")
-    out: dict[str, list[Unit]] = {}
+    if seeds > MAX_SEEDS:
+        raise ValueError(
+            f"seeds {seeds} is more than the limit of {MAX_SEEDS} (the paper runs 3); "
+            "run more seeds as several folders, or raise reproduce.MAX_SEEDS from Python"
+        )
+    # what each experiment reads, without the seeds: (kind, map, method, seeded)
+    cells: dict[str, list[tuple[str, str, str, bool]]] = {}
     for experiment in experiments:
         kind = "moving" if experiment == "moving" else "static"
-        units = []
+        cells[experiment] = []
         for map_name in _maps_of(experiment):
             if keep_maps is not None and map_name not in keep_maps:
                 continue
@@ -229,31 +269,64 @@ def plan(
                     and map_name not in budget.agent_maps
                 ):
                     continue
-                settings = budget.settings(kind, method)
-                for seed in range(seeds if info.seeded else 1):
-                    units.append(Unit(kind, map_name, method, seed, settings))
-        out[experiment] = units
+                cells[experiment].append((kind, map_name, method, info.seeded))
+    distinct = {c for cs in cells.values() for c in cs}
+    count = sum(seeds if seeded else 1 for *_, seeded in distinct)
+    if count > MAX_UNITS:
+        raise ValueError(
+            f"this plan has {count:,} units ({seeds} seeds), more than the limit of "
+            f"{MAX_UNITS:,}; select fewer (--only, --maps, --methods, --seeds)"
+        )
+    out: dict[str, list[Unit]] = {}
+    for experiment, selected in cells.items():
+        out[experiment] = [
+            Unit(kind, map_name, method, seed, budget.settings(kind, method))
+            for kind, map_name, method, seeded in selected
+            for seed in range(seeds if seeded else 1)
+        ]
     return out
 
 
+EXPECTED_SECONDS = {"paper": 180.0, "moving": 200.0, "improved": 85.0, "double_q": 50.0}
+"""Rough seconds of one ``full`` unit on a 25x25 map (the reproduce guide's timings): the order.
+
+Only the order of the units depends on these numbers, never a record.
+"""
+
+
+def expected_seconds(unit: Unit) -> float:
+    """A rough cost of ``unit`` for ordering the run: :data:`EXPECTED_SECONDS` x (side / 25)^2."""
+    side = int(unit.map.split("x")[0])
+    key = "moving" if unit.kind == "moving" and unit.method == "improved" else unit.method
+    return EXPECTED_SECONDS.get(key, 1.0) * (side / 25) ** 2
+
+
 def all_units(planned: dict[str, list[Unit]]) -> list[Unit]:
-    """The distinct units of a :func:`plan`, in a stable order (the slowest kinds first)."""
+    """The distinct units of a :func:`plan`, in the order they start.
+
+    First the planners, cheapest first (an interrupted run has every one of
+    them); then the agents, longest expected first (:func:`expected_seconds`:
+    the paper agent, the 30x30 and moving units), so that no core is left
+    idle at the end waiting for one long unit; tabular Double Q last. Each
+    unit draws its random numbers from its own seed, so the order changes no
+    record.
+    """
     seen: dict[str, Unit] = {}
     for units in planned.values():
         for unit in units:
             seen.setdefault(unit.name, unit)
 
-    # the cheap units first, so that an interrupted run has every planner; the paper's
-    # agent (Table 1's 15,000 episodes) last
-    def cost(u: Unit) -> int:
-        if u.kind == "moving":
-            return 6
-        if u.method == "paper":
-            return 7
-        order = {"grid": 0, "optimum": 1, "metaheuristic": 2, "tabular": 3, "agent": 4}
-        return order[METHODS[u.method].family]
+    def order(u: Unit) -> tuple:
+        family = METHODS[u.method].family
+        if u.kind == "moving" and u.method == "improved":
+            family = "agent"
+        planners = {"grid": 0, "optimum": 1, "replanning": 2, "metaheuristic": 3}
+        if family in planners:
+            return (0, planners[family], u.seed, u.name)
+        tier = 2 if family == "tabular" else 1
+        return (tier, -expected_seconds(u), u.seed, u.name)
 
-    return sorted(seen.values(), key=lambda u: (cost(u), u.seed, u.name))
+    return sorted(seen.values(), key=order)
 
 
 def record_path(out_dir: str | os.PathLike, unit: Unit) -> Path:
@@ -277,6 +350,47 @@ class SerialExecutor(cf.Executor):
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+def _worker_init(parent: int) -> None:
+    """Set up a pool worker: leave Ctrl-C to the main process, and die with it.
+
+    A terminal's Ctrl-C reaches every process of the group; the main process
+    handles it (and ends the workers). A worker must never outlive the main
+    process, however that dies (``kill -9``, the out-of-memory killer):
+    on Linux the kernel sends it SIGKILL when its parent dies
+    (``prctl(PR_SET_PDEATHSIG)``); everywhere, a thread checks once a second
+    that its parent is still ``parent``.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # it died before we got here
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _terminate(pool: cf.ProcessPoolExecutor) -> None:
+    """End a pool now: its workers are killed, its queued calls cancelled (no waiting)."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    for worker in workers:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            worker.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for worker in workers:
+        with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
+            worker.join(timeout=5)
+
+
 @contextlib.contextmanager
 def process_pool(jobs: int) -> Iterator[cf.Executor]:
     """A pool of ``jobs`` fresh processes with one BLAS thread each.
@@ -284,14 +398,26 @@ def process_pool(jobs: int) -> Iterator[cf.Executor]:
     On these small matrices one BLAS thread is faster than several, and two
     workers that each start a thread per core would fight over the cores.
     The variables are set while the pool lives, so each spawned worker reads
-    them before it imports NumPy.
+    them before it imports NumPy. The workers ignore Ctrl-C and die with the
+    main process (:func:`_worker_init`); when the block ends with an error or
+    an interrupt, they are killed at once instead of finishing their units.
     """
     saved = {k: os.environ.get(k) for k in BLAS_THREADS}
     os.environ.update({k: "1" for k in BLAS_THREADS})
     try:
         context = multiprocessing.get_context("spawn")
-        with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        pool = cf.ProcessPoolExecutor(
+            max_workers=jobs,
+            mp_context=context,
+            initializer=_worker_init,
+            initargs=(os.getpid(),),
+        )
+        try:
             yield pool
+        except BaseException:
+            _terminate(pool)
+            raise
+        pool.shutdown(wait=True)
     finally:
         for k, v in saved.items():
             if v is None:
@@ -348,6 +474,39 @@ class RunStats:
     waited: int = 0
     wall_time: float = 0.0
     lines: list[str] = field(default_factory=list)
+    rejected: list[str] = field(default_factory=list)  # one line per record moved aside
+    in_flight: list[str] = field(default_factory=list)  # units running when it stopped
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """:func:`run_units` stopped by Ctrl-C (or a signal made one); ``stats`` says what finished.
+
+    Every finished record is on disk and no lock of this process is left.
+    """
+
+    def __init__(self, stats: RunStats, total: int) -> None:
+        super().__init__("interrupted")
+        self.stats = stats
+        self.total = total
+
+
+class UnitFailed(RuntimeError):
+    """A unit could not be computed or its record not written; the message names it.
+
+    ``unit`` is its name, ``cause`` the reason in one line, ``stats`` what
+    finished (kept on disk); no lock of this process is left.
+    """
+
+    def __init__(self, unit: str, cause: str) -> None:
+        super().__init__(f"unit {unit} failed: {cause}")
+        self.unit = unit
+        self.cause = cause
+        self.stats = RunStats()
+
+
+def _one_line(err: BaseException) -> str:
+    text = str(err).strip().splitlines()
+    return f"{type(err).__name__}: {text[0]}" if text else type(err).__name__
 
 
 def run_units(
@@ -360,45 +519,85 @@ def run_units(
     echo: Callable[[str], Any] | None = None,
     max_in_flight: int | None = None,
     poll: float = 2.0,
+    notice_every: float | None = None,
 ) -> tuple[dict[str, dict[str, Any]], RunStats]:
     """Compute every unit without a valid record in ``out_dir/records``; return all records.
 
-    A record is reused when its file holds the hash of the unit's spec
-    (``fresh=True`` recomputes every unit). The others run on ``executor``
+    A record is reused when it passes :func:`~curiousq.experiments.records.check_record`:
+    its hash, recomputed from its own spec, is the unit's, and its fields are
+    sound (:func:`~curiousq.experiments.units.record_problem`). A record that
+    fails is named in one line, moved aside (never deleted) and computed again;
+    ``fresh=True`` recomputes every unit. The others run on ``executor``
     (default: in this process); each record is written atomically when its
     unit finishes, under a lock file, so an interrupted run loses only the
     units in flight, and two processes never compute the same record: a unit
-    locked by another live process is waited for (or taken over when that
-    process dies). ``progress`` shows a tqdm bar with a line per finished
-    unit; without it, ``echo`` (e.g. ``print``) receives those lines.
-    ``max_in_flight`` bounds the units handed to the executor at once (the
-    pool's size: the others stay unlocked, free for another process).
+    locked by another live process is waited for, with a line every
+    ``notice_every`` seconds (default: 30 s, or half the lock timeout) naming
+    the unit and the holder, and taken over when that lock goes stale
+    (:class:`~curiousq.experiments.records.RecordLock`). ``progress`` shows a
+    tqdm bar with a line per finished unit; without it, ``echo`` (default:
+    standard error) receives those lines. ``max_in_flight`` bounds the units
+    handed to the executor at once (the pool's size: the others stay
+    unlocked, free for another process).
 
     Returns
     -------
     records : dict unit name -> record
     stats : RunStats
+
+    Raises
+    ------
+    UnitFailed
+        A unit raised, its worker died, or its record could not be written:
+        the unit's name and the cause; the locks are released, the records
+        finished so far are kept.
+    RunInterrupted
+        Ctrl-C (a ``KeyboardInterrupt``): the same, with what finished.
     """
     start = time.perf_counter()
     stats = RunStats()
     records: dict[str, dict[str, Any]] = {}
+    held: dict[str, RecordLock] = {}  # every lock this call holds, released whatever happens
+    if notice_every is None:
+        notice_every = min(30.0, lock_timeout() / 2)
     hashes = {u.name: spec_hash(u.spec()) for u in units}
-    todo = []
-    for unit in units:
-        found = None if fresh else read_record(record_path(out_dir, unit), hashes[unit.name])
-        if found is not None:
-            records[unit.name] = found
-            stats.reused += 1
-        else:
-            todo.append(unit)
-    executor = executor if executor is not None else SerialExecutor()
-    bar = tqdm(total=len(todo), desc="reproduce", unit="unit", disable=not progress)
-    waiting: list[tuple[Unit, RecordLock]] = []
+    bar = tqdm(total=len(units), desc="reproduce", unit="unit", disable=not progress)
 
-    def finish(unit: Unit, lock: RecordLock, record: dict[str, Any]) -> None:
+    def say(line: str) -> None:
+        if progress:
+            bar.write(line)
+        elif echo is not None:
+            echo(line)
+        else:
+            print(line, file=sys.stderr, flush=True)
+
+    def lookup(unit: Unit, *, locked: bool) -> dict[str, Any] | None:
+        """The unit's sound record, if on disk; a bad one is moved aside (under its lock)."""
+        path = record_path(out_dir, unit)
+        check = check_record(path, hashes[unit.name], record_problem)
+        if check.status == "bad" and locked:
+            try:
+                moved = reject_record(path)
+            except FileNotFoundError:
+                return None
+            line = (
+                f"{unit.name}: record rejected ({check.reason}); kept as {moved.name}, "
+                "computing it again"
+            )
+            stats.rejected.append(line)
+            say(line)
+        return check.record
+
+    def finish(unit: Unit, record: dict[str, Any]) -> None:
         record = {"hash": hashes[unit.name], **record}
-        write_record(record_path(out_dir, unit), record)
-        lock.release()
+        path = record_path(out_dir, unit)
+        try:
+            write_record(path, record)
+        except OSError as err:
+            raise UnitFailed(
+                unit.name, f"cannot write its record {path}: {err.strerror or err}"
+            ) from None
+        held.pop(unit.name).release()
         records[unit.name] = record
         stats.computed += 1
         line = _summary(unit, record)
@@ -409,64 +608,121 @@ def run_units(
         elif echo is not None:
             echo(line)
 
-    def launch(batch: Sequence[Unit]) -> None:
+    def collect(future: cf.Future, unit: Unit) -> None:
+        try:
+            result = future.result()
+        except BrokenProcessPool:
+            raise UnitFailed(
+                unit.name,
+                "the worker process running it died (killed by a signal, or out of memory)",
+            ) from None
+        except cf.CancelledError:
+            raise UnitFailed(unit.name, "it was cancelled") from None
+        except Exception as err:
+            raise UnitFailed(unit.name, _one_line(err)) from err
+        finish(unit, result)
+
+    def reuse(unit: Unit, found: dict[str, Any], waited: bool = False) -> None:
+        records[unit.name] = found
+        if waited:
+            stats.waited += 1
+        else:
+            stats.reused += 1
+        bar.update(1)
+
+    def launch(batch: Sequence[Unit]) -> list[tuple[Unit, RecordLock]]:
         """Run ``batch``, at most ``max_in_flight`` units at a time, each under its lock.
 
         A unit is locked only when it is handed to the executor, so that a second
         process on the same folder can take the units this one has not reached yet.
+        Returns the units another process holds.
         """
         queue = list(batch)
-        futures: dict[cf.Future, tuple[Unit, RecordLock]] = {}
+        busy: list[tuple[Unit, RecordLock]] = []
+        futures: dict[cf.Future, Unit] = {}
         try:
             while queue or futures:
                 while queue and (max_in_flight is None or len(futures) < max_in_flight):
                     unit = queue.pop(0)
                     lock = RecordLock(record_path(out_dir, unit))
-                    if not lock.acquire():
-                        waiting.append((unit, lock))
+                    try:
+                        got = lock.acquire()
+                    except OSError as err:
+                        raise UnitFailed(
+                            unit.name, f"cannot create its lock {lock.path}: {err.strerror or err}"
+                        ) from None
+                    if not got:
+                        busy.append((unit, lock))
                         continue
+                    held[unit.name] = lock
                     # another process may have finished it since we looked
-                    found = (
-                        None
-                        if fresh
-                        else read_record(record_path(out_dir, unit), hashes[unit.name])
-                    )
+                    found = None if fresh else lookup(unit, locked=True)
                     if found is not None:
-                        lock.release()
-                        records[unit.name] = found
-                        stats.reused += 1
-                        bar.update(1)
+                        held.pop(unit.name).release()
+                        reuse(unit, found)
                         continue
-                    futures[executor.submit(run_unit, unit)] = (unit, lock)
+                    stats.in_flight.append(unit.name)
+                    futures[executor.submit(run_unit, unit)] = unit
                     # the serial executor is done already: write it now
                     for future in [f for f in futures if f.done()]:
-                        finish(*futures.pop(future), future.result())
+                        collect(future, futures[future])
+                        stats.in_flight.remove(futures.pop(future).name)
                 if futures:
                     done, _ = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
                     for future in done:
-                        finish(*futures.pop(future), future.result())
+                        collect(future, futures[future])
+                        stats.in_flight.remove(futures.pop(future).name)
         finally:
-            for future, (_, lock) in futures.items():
+            for future in futures:
                 future.cancel()
-                lock.release()
+        return busy
 
+    executor = executor if executor is not None else SerialExecutor()
     try:
-        launch(todo)
-        while waiting:  # units another process is computing: wait for its record, or its death
-            time.sleep(poll)
+        todo = []
+        for unit in units:
+            found = None if fresh else lookup(unit, locked=False)
+            if found is not None:
+                reuse(unit, found)
+            else:
+                todo.append(unit)
+        waiting = launch(todo)
+        noticed: dict[str, float] = {}
+        while waiting:  # units another process is computing: wait for its record, or its end
             still = []
             for unit, lock in waiting:
-                found = read_record(record_path(out_dir, unit), hashes[unit.name])
+                found = read_record(record_path(out_dir, unit), hashes[unit.name], record_problem)
                 if found is not None:
-                    records[unit.name] = found
-                    stats.waited += 1
-                    bar.update(1)
-                elif lock.path.exists() and not lock.stale():
+                    reuse(unit, found, waited=True)
+                    continue
+                reason = lock.stale_reason()
+                if lock.path.exists() and reason is None:
+                    now = time.monotonic()
+                    if now - noticed.get(unit.name, -math.inf) >= notice_every:
+                        noticed[unit.name] = now
+                        owner = lock.owner()
+                        say(
+                            f"waiting for {unit.name}: another run holds its lock "
+                            f"({owner.describe() if owner else 'unreadable'}; taken over if "
+                            f"its heartbeat stops for {lock.timeout:g} s)"
+                        )
                     still.append((unit, lock))
-                else:
-                    launch([unit])
+                    continue
+                if reason is not None:
+                    say(f"taking over {unit.name}: its lock is stale ({reason})")
+                still += launch([unit])
             waiting = [w for w in still if w[0].name not in records]
+            if waiting:
+                time.sleep(poll)
+    except KeyboardInterrupt:
+        raise RunInterrupted(stats, len(units)) from None
+    except UnitFailed as err:
+        err.stats = stats
+        raise
     finally:
+        for lock in held.values():
+            lock.release()
+        held.clear()
         bar.close()
     stats.wall_time = time.perf_counter() - start
     return records, stats
@@ -495,19 +751,89 @@ def _commit() -> str:
     return git("rev-parse", "--short", "HEAD") or unknown
 
 
-def _check_writable(out_dir: Path) -> None:
+def _check_writable(out_dir: Path) -> list[Path]:
+    """Make ``out_dir`` (if needed) and check it can be written; returns the folders it made."""
     import tempfile
 
+    made = [p for p in (out_dir, *out_dir.parents) if not p.exists()][::-1]
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=out_dir, prefix=".write-test-"):
             pass
     except OSError as err:
+        _remove_empty(made)
         raise ValueError(f"--out {out_dir}: cannot write there ({err.strerror or err})") from None
+    return made
+
+
+def _remove_empty(folders: Sequence[Path]) -> None:
+    """Remove the folders this run made, deepest first, if they are still empty."""
+    for folder in reversed(folders):
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
+def _no_units_message(budget: Budget) -> str:
+    agent_maps = ", ".join(budget.agent_maps) if budget.agent_maps else "every static map"
+    return (
+        "this selection has no units: no selected experiment runs a selected method on a "
+        f"selected map under the {budget.name} budget; nothing was written. Experiments: "
+        f"{', '.join(EXPERIMENTS)}. Static maps: {', '.join(STATIC_MAPS)}; moving maps (the "
+        f"moving experiment): {', '.join(budget.moving_maps)}; the agents and tabular Double Q "
+        f"run on {agent_maps}. Methods: {', '.join(METHODS)}"
+    )
+
+
+def _covered(out: Path) -> tuple[set[str], set[str]] | None:
+    """The unit names and experiments the report in ``out`` was written from (None: no report).
+
+    An old ``run.json`` without the names counts as covering more than any
+    plan of fewer units; a report without a readable ``run.json`` as
+    covering everything (``{"*"}``).
+    """
+    if not (out / "report.md").exists():
+        return None
+    try:
+        info = load_json(out / "run.json")
+    except ValueError:
+        return {"*"}, set()
+    names = info.get("unit_names")
+    experiments = info.get("experiments")
+    if isinstance(names, list) and isinstance(experiments, list):
+        return {str(n) for n in names}, {str(e) for e in experiments}
+    count = info.get("units")
+    return ({f"#{i}" for i in range(count)} if isinstance(count, int) else {"*"}), set()
+
+
+def report_folder(out: Path, names: set[str], experiments: Sequence[str]) -> Path:
+    """Where this selection's report goes: ``out``, unless that would shrink the report there.
+
+    ``out/report.md`` is rewritten only by a plan that covers at least the
+    units and experiments it was written from; a narrower selection writes
+    its report (tables, figures, ``report.md``, ``run.json``) into
+    ``out/selections/<UTC time>/`` and leaves the full one as it was.
+    """
+    prior = _covered(out)
+    if prior is None:
+        return out
+    units, exps = prior
+    if any(n.startswith("#") for n in units):
+        narrower = len(units) > len(names)
+    else:
+        narrower = not units <= names
+    if not (narrower or not exps <= set(experiments)):
+        return out
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    target = out / "selections" / stamp
+    n = 1
+    while target.exists():
+        n += 1
+        target = out / "selections" / f"{stamp}-{n}"
+    return target
 
 
 def reproduce(
-    budget: str = "quick",
+    budget: str | Budget = "quick",
     *,
     only: Iterable[str] | None = None,
     maps: Iterable[str] | None = None,
@@ -520,6 +846,7 @@ def reproduce(
     progress: bool = True,
     command: str = "",
     report_only: bool = False,
+    echo: Callable[[str], Any] | None = None,
 ) -> Path:
     """Run the selected experiments (see :func:`plan`) and write ``report.md``; returns its path.
 
@@ -527,45 +854,87 @@ def reproduce(
     ``jobs=1`` runs them in this process), or on the Dask cluster whose
     scheduler is at ``scheduler`` (e.g. ``"tcp://10.0.0.5:8786"``).
     ``report_only=True`` computes nothing: the report is written from the
-    valid records already in ``out_dir`` (the missing units show as "not run").
+    valid records already in ``out_dir`` (the missing units show as "not
+    run"; a record that fails its check is named and counted as missing).
+
+    A selection with no units is a ``ValueError`` (nothing is written). The
+    report replaces ``out_dir/report.md`` only if it covers at least what that
+    report did; otherwise it goes to a new folder (:func:`report_folder`).
+
+    Raises
+    ------
+    ValueError, TypeError
+        Bad arguments, an empty selection, a plan over the limits, an
+        unwritable ``out_dir``, an unreachable scheduler: before any unit runs.
+    UnitFailed, RunInterrupted
+        See :func:`run_units`.
     """
     from curiousq.experiments.records import write_record as write_json
     from curiousq.experiments.report import machine_info, write_report
 
+    if not isinstance(out_dir, str | os.PathLike) or not str(out_dir).strip():
+        raise ValueError(f"out_dir must name a folder, got {out_dir!r}")
     planned = plan(budget, only=only, maps=maps, methods=methods, seeds=seeds)
+    budget_obj = BUDGETS[budget] if isinstance(budget, str) else budget
     units = all_units(planned)
+    if not units:
+        raise ValueError(_no_units_message(budget_obj))
     if jobs is None:
         jobs = os.cpu_count() or 1
     jobs = positive_int(jobs, "jobs")
     if scheduler is not None and not isinstance(scheduler, str):
         raise TypeError(f"scheduler must be an address string, got {type(scheduler).__name__}")
     out = Path(out_dir)
-    _check_writable(out)
+    made = _check_writable(out)
     if scheduler is not None:
         context: Any = dask_executor(scheduler)
     elif jobs == 1 or len(units) <= 1:
         context = contextlib.nullcontext(SerialExecutor())
     else:
         context = process_pool(min(jobs, len(units)))
+    say = echo if echo is not None else (lambda line: print(line, flush=True))
     start = time.perf_counter()
     if report_only:
         records = {}
+        rejected = []
         for unit in units:
-            found = read_record(record_path(out, unit), spec_hash(unit.spec()))
-            if found is not None:
-                records[unit.name] = found
-        stats = RunStats(reused=len(records))
+            path = record_path(out, unit)
+            check = check_record(path, spec_hash(unit.spec()), record_problem)
+            if check.record is not None:
+                records[unit.name] = check.record
+            elif check.status == "bad":
+                line = f"{unit.name}: record {path} rejected ({check.reason}); counted as not run"
+                rejected.append(line)
+                say(line)
+        stats = RunStats(reused=len(records), rejected=rejected)
     else:
-        with context as executor:
+        try:
+            executor = context.__enter__()
+        except BaseException:
+            _remove_empty(made)  # e.g. the scheduler: no empty --out left behind
+            raise
+        try:
             records, stats = run_units(
                 units,
                 out,
                 executor=executor,
                 fresh=fresh,
                 progress=progress,
-                echo=lambda line: print(line, flush=True),
+                echo=say,
                 max_in_flight=None if scheduler is not None else jobs,
             )
+        except BaseException:
+            context.__exit__(*sys.exc_info())
+            raise
+        context.__exit__(None, None, None)
+    names = {u.name for u in units}
+    target = report_folder(out, names, list(planned))
+    if target != out:
+        say(
+            f"{out / 'report.md'} covers more than this selection: it is kept as it was; "
+            f"this selection's report goes to {target}"
+        )
+        target.mkdir(parents=True, exist_ok=True)
     info = {
         "command": command or "curiousq reproduce",
         "commit": _commit(),
@@ -576,17 +945,19 @@ def reproduce(
         "missing": len(units) - len(records),
         "computed": stats.computed,
         "reused": stats.reused + stats.waited,
+        "rejected": len(stats.rejected),
         "jobs": "Dask " + scheduler if scheduler else jobs,
         "wall_time": time.perf_counter() - start,
         "report_only": report_only,
         "unit_time": sum(r["timing"]["wall_time"] for r in records.values()),
+        "experiments": list(planned),
+        "unit_names": sorted(names),
     }
-    budget_obj = BUDGETS[budget] if isinstance(budget, str) else budget
     note = budget_obj.note
     if seeds is not None and seeds != budget_obj.seeds:
         note += f" This run: --seeds {seeds}."
-    write_json(out / "run.json", info)
-    return write_report(records, out, run_info=info, experiments=list(planned), budget_note=note)
+    write_json(target / "run.json", info)
+    return write_report(records, target, run_info=info, experiments=list(planned), budget_note=note)
 
 
 def add_arguments(parser: Any) -> None:
@@ -600,7 +971,9 @@ def add_arguments(parser: Any) -> None:
     parser.add_argument("--only", help=f"comma-separated experiments: {','.join(EXPERIMENTS)}")
     parser.add_argument("--maps", help="comma-separated map names (default: all)")
     parser.add_argument("--methods", help=f"comma-separated methods: {','.join(METHODS)}")
-    parser.add_argument("--seeds", type=int, help="number of seeds (default: the budget's)")
+    parser.add_argument(
+        "--seeds", type=int, help=f"number of seeds, at most {MAX_SEEDS} (default: the budget's)"
+    )
     parser.add_argument(
         "--out", default="out/reproduce", help="output folder (default: out/reproduce)"
     )
@@ -617,25 +990,120 @@ def add_arguments(parser: Any) -> None:
     )
 
 
-def _split(text: str | None) -> list[str] | None:
-    return None if text is None else [t.strip() for t in text.split(",") if t.strip()]
+KNOWN = {
+    "only": ("experiments", tuple(EXPERIMENTS)),
+    "maps": ("maps", STATIC_MAPS + MOVING_MAPS),
+    "methods": ("methods", tuple(METHODS)),
+}
+
+
+def _split(text: str | None, option: str = "") -> list[str] | None:
+    """A comma-separated option as a list; an option given but empty is a ``ValueError``."""
+    if text is None:
+        return None
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        what, known = KNOWN.get(option, ("names", ()))
+        raise ValueError(
+            f"--{option} {text!r} names no {what} (an unset shell variable?); known: "
+            + ", ".join(known)
+        )
+    return names
+
+
+class _Signals:
+    """SIGTERM as a KeyboardInterrupt, like Ctrl-C; remembers which one came first."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._saved: dict[int, Any] = {}
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        if self.signum is None:
+            self.signum = signum
+            raise KeyboardInterrupt
+        # a second signal while the run cleans up (a few hundred ms): ignored
+
+    def __enter__(self) -> _Signals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._saved[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, handler in self._saved.items():
+            signal.signal(sig, handler)
+
+    def exit_code(self) -> int:
+        return 128 + (self.signum or signal.SIGINT)
+
+    def name(self) -> str:
+        return signal.Signals(self.signum or signal.SIGINT).name
 
 
 def main(args: Any, command: str = "") -> int:
-    """Run ``curiousq reproduce`` with parsed ``args``; prints where the report is."""
-    report = reproduce(
-        args.budget,
-        only=_split(args.only),
-        maps=_split(args.maps),
-        methods=_split(args.methods),
-        seeds=args.seeds,
-        out_dir=args.out,
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        fresh=args.fresh,
-        progress=not args.no_progress,
-        command=command,
-        report_only=args.report_only,
-    )
+    """Run ``curiousq reproduce`` with parsed ``args``; prints where the report is.
+
+    Ctrl-C and SIGTERM end it with one line (what finished, how to resume),
+    exit status 130 or 143; a unit that fails, with its name and the cause,
+    status 1. Every finished record is kept; no lock is left.
+    """
+    if not str(args.out).strip():
+        raise ValueError("--out is empty (an unset shell variable?); give the output folder")
+    options = {k: _split(getattr(args, k), k) for k in ("only", "maps", "methods")}
+    resume = f"run the same command again to resume ({command or 'curiousq reproduce ...'})"
+    records_dir = Path(args.out) / "records"
+    with _Signals() as signals:
+        try:
+            report = reproduce(
+                args.budget,
+                **options,
+                seeds=args.seeds,
+                out_dir=args.out,
+                jobs=args.jobs,
+                scheduler=args.scheduler,
+                fresh=args.fresh,
+                progress=not args.no_progress,
+                command=command,
+                report_only=args.report_only,
+            )
+        except RunInterrupted as err:
+            st = err.stats
+            done = st.computed + st.reused + st.waited
+            lost = f"; lost in flight: {', '.join(st.in_flight)}" if st.in_flight else ""
+            print(
+                f"curiousq reproduce: stopped by {signals.name()}: {done} of {err.total} units "
+                f"have records in {records_dir} ({st.computed} computed now){lost}; no lock "
+                f"left; {resume}",
+                file=sys.stderr,
+                flush=True,
+            )
+            return signals.exit_code()
+        except KeyboardInterrupt:
+            print(
+                f"curiousq reproduce: stopped by {signals.name()} outside the units (every "
+                f"file is written whole or not at all); {resume}",
+                file=sys.stderr,
+                flush=True,
+            )
+            return signals.exit_code()
+        except UnitFailed as err:
+            st = err.stats
+            done = st.computed + st.reused + st.waited
+            print(
+                f"curiousq reproduce: {err}; the {done} finished records are kept in "
+                f"{records_dir} and no lock is left; {resume}",
+                file=sys.stderr,
+                flush=True,
+            )
+            return 1
+        except OSError as err:
+            print(
+                f"curiousq reproduce: cannot write {err.filename or 'the report'}: "
+                f"{err.strerror or err}; the finished records are kept; {resume}",
+                file=sys.stderr,
+                flush=True,
+            )
+            return 1
     print(f"report: {report}")
     return 0

@@ -34,6 +34,8 @@ obstacle maps: the ``improved`` agent and A* replanning.
 
 from __future__ import annotations
 
+import functools
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -428,3 +430,129 @@ def run_unit(unit: Unit) -> dict[str, Any]:
     if result.get("length") is not None and result["length"] < result["optimum"] - 1e-9:
         raise RuntimeError(f"{unit.name}: length {result['length']} below the optimum")
     return {**unit.spec(), **result, "timing": {"wall_time": wall}}
+
+
+# --- checking a record read from disk -------------------------------------------------
+
+LENGTH_TOLERANCE = 1e-9
+"""How far below the optimum a stored length may be (float rounding only)."""
+
+
+@functools.lru_cache(maxsize=64)
+def _map_optimum(map_name: str, motion: str) -> float:
+    return optimum(load_map(map_name), motion)
+
+
+def _is_number(value: Any) -> bool:
+    return (
+        isinstance(value, int | float)
+        and not isinstance(value, bool)
+        and math.isfinite(float(value))
+    )
+
+
+def _number_list(value: Any) -> bool:
+    return isinstance(value, list) and all(_is_number(v) for v in value)
+
+
+def record_problem(record: dict[str, Any]) -> str | None:
+    """What is wrong with a record read from disk, in one line; None if it is sound.
+
+    Checks the fields the report and the figures read: their presence and
+    types, the motion model of the method, the stored optimum against the
+    map's own, and every length at least that optimum (within
+    :data:`LENGTH_TOLERANCE`). A record that passes cannot crash the report
+    nor put a number in it that no method computed.
+    """
+    try:
+        return _problem(record)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as err:
+        return f"a field is malformed ({type(err).__name__}: {err})"
+
+
+def _problem(r: dict[str, Any]) -> str | None:
+    need = {
+        "kind": str,
+        "map": str,
+        "method": str,
+        "seed": int,
+        "settings": dict,
+        "timing": dict,
+        "motion_model": str,
+        "path": list,
+    }
+    for key, kind in need.items():
+        if key not in r:
+            return f"the field {key!r} is missing"
+        if not isinstance(r[key], kind) or isinstance(r[key], bool):
+            return f"the field {key!r} is {type(r[key]).__name__}, not {kind.__name__}"
+    if r["method"] not in METHODS:
+        return f"unknown method {r['method']!r}"
+    if not _is_number(r["timing"].get("wall_time")) or r["timing"]["wall_time"] < 0:
+        return f"timing.wall_time is {r['timing'].get('wall_time')!r}, not a number >= 0"
+    motion = METHODS[r["method"]].motion
+    if r["motion_model"] != motion:
+        return f"motion_model is {r['motion_model']!r}; {r['method']} moves {motion}"
+    for key in ("optimum", "length", "ratio"):
+        if key not in r:
+            return f"the field {key!r} is missing"
+    if not _is_number(r["optimum"]):
+        return f"optimum is {r['optimum']!r}, not a number"
+    try:
+        best = _map_optimum(r["map"], motion)
+    except ValueError as err:
+        return str(err)
+    if abs(r["optimum"] - best) > LENGTH_TOLERANCE * max(1.0, best):
+        return f"optimum is {r['optimum']}, but the {motion} optimum of {r['map']} is {best:.6g}"
+    length, ratio = r["length"], r["ratio"]
+    if length is not None:
+        if not _is_number(length):
+            return f"length is {length!r}, not a number or null"
+        if length < best - LENGTH_TOLERANCE:
+            return f"length {length} is below the {motion} optimum {best:.6g} of {r['map']}"
+        if not _is_number(ratio) or abs(ratio - length / best) > 1e-9:
+            return f"ratio is {ratio!r}, not length / optimum = {length / best:.6g}"
+    elif ratio is not None:
+        return f"ratio is {ratio!r} but length is null"
+    if not all(isinstance(p, list) and len(p) == 2 and _number_list(p) for p in r["path"]):
+        return "path is not a list of [row, col] pairs"
+    if r["kind"] == "static":
+        for key in ("collision_free", "reached"):
+            if not isinstance(r.get(key), bool):
+                return f"{key} is {r.get(key)!r}, not true or false"
+        if length is not None and not (r["collision_free"] and r["reached"]):
+            return "it has a length but its path collides or misses the goal"
+    elif r["kind"] == "moving":
+        for key in ("success_rate", "reached_rate", "collision_rate"):
+            value = r.get(key)
+            if not _is_number(value) or not 0 <= value <= 1:
+                return f"{key} is {value!r}, not a number in [0, 1]"
+        episodes = r.get("episodes")
+        if not isinstance(episodes, list) or not episodes:
+            return "episodes is not a non-empty list"
+        for e in episodes:
+            if not isinstance(e.get("reached"), bool) or not isinstance(e.get("collisions"), int):
+                return "an episode has no boolean reached or integer collisions"
+            if not _is_number(e.get("length")):
+                return "an episode has no numeric length"
+            if e["reached"] and e["length"] < best - LENGTH_TOLERANCE:
+                return f"an episode's length {e['length']} is below the optimum {best:.6g}"
+        if not _is_number(r.get("path_seed")):
+            return "path_seed is missing"
+    else:
+        return f"kind is {r['kind']!r}, not 'static' or 'moving'"
+    family = METHODS[r["method"]].family
+    curve = r.get("curve")
+    if family == "metaheuristic" and not (
+        isinstance(curve, dict) and _number_list(curve.get("best_cost"))
+    ):
+        return "curve.best_cost is missing or not a list of numbers"
+    if family in ("agent", "tabular") or (r["kind"] == "moving" and r["method"] == "improved"):
+        if not isinstance(curve, dict):
+            return "curve is missing"
+        for key in ("return", "extrinsic", "steps", "success", "collisions"):
+            if not _number_list(curve.get(key)):
+                return f"curve.{key} is missing or not a list of numbers"
+        if not isinstance(r.get("evals"), dict) or not _is_number(r.get("episodes_run")):
+            return "evals or episodes_run is missing"
+    return None

@@ -196,10 +196,13 @@ def test_every_experiment_writes_its_tables_and_figures(tiny_run):
 
 
 def test_report_only_computes_nothing(tiny_run, tmp_path):
-    out, _ = tiny_run
+    out, report = tiny_run
+    full = report.read_text()
     maps = ["20x20-1", "25x25-moving-1"]
     again = reproduce(TINY, maps=maps, out_dir=out, report_only=True, progress=False)
-    info = load_json(out / "run.json")
+    # a narrower selection does not shrink the full report: it gets its own folder
+    assert again.parent.parent == out / "selections" and report.read_text() == full
+    info = load_json(again.parent / "run.json")
     assert info["report_only"] and info["computed"] == 0 and info["missing"] == 0
     assert "nothing computed" in again.read_text()
     empty = reproduce(TINY, maps=maps, out_dir=tmp_path, report_only=True, progress=False)
@@ -349,7 +352,8 @@ def test_a_stale_lock_is_taken_over(tmp_path):
     lock.path.write_text(f"{os.uname().nodename} {dead.pid}\n")
     assert lock.stale()
     assert lock.acquire() and lock.held
-    assert lock.path.read_text().split()[1] == str(os.getpid())
+    held_by = json.loads(lock.path.read_text())
+    assert held_by["pid"] == os.getpid() and held_by["host"] == os.uname().nodename
     lock.release()
     assert not lock.path.exists()
     with RecordLock(tmp_path / "x.json") as held:
