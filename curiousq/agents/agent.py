@@ -50,6 +50,7 @@ from curiousq.nn import (
     mlp,
     state_dict,
 )
+from curiousq.nn.module import check_batch
 from curiousq.replay import Batch, PrioritizedReplay, ReplayBuffer
 from curiousq.rng import rng_state_array, set_rng_state
 from curiousq.validate import float_array, is_int, is_real, positive_int
@@ -310,8 +311,9 @@ class Agent:
         batch, indices, weights = self.sample()  # 1
         r_int, icm_losses = self.intrinsic_reward(batch, indices)  # 2 (and 8): no gradient to Q
         reward = total_reward(batch.reward, r_int, cfg.e_scale, cfg.i_scale)  # 3: eq. 20
-        y = self.td_target(reward, batch.next_obs, batch.terminated)  # 4: eq. 3-4 or eq. 24
-        loss, td_error, q = self.td_backward(batch.obs, batch.action, y, weights)  # 5: eq. 24
+        # 4 and 5 on the batch the replay memory checked when it stored each transition
+        y = self._td_target(reward, batch.next_obs, batch.terminated)  # 4: eq. 3-4 or eq. 24
+        loss, td_error, q = self._td_backward(batch.obs, batch.action, y, weights)  # 5: eq. 24
         if cfg.grad_clip is not None:
             clip_grad_norm(self.online, cfg.grad_clip)
         self.optimizer.step()  # 6
@@ -376,12 +378,18 @@ class Agent:
         ``double=False`` (eq. 24): :math:`y = R + \gamma \max_a Q(s', a; w^-)`;
         :math:`y = R` where ``terminated``.
         """
+        return self._td_target(reward, check_batch(next_obs, self.obs_dim, self.dtype), terminated)
+
+    def _td_target(
+        self, reward: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`td_target` of checked states, through the networks' unchecked passes."""
         gamma = self.config.gamma
-        q_next_target = self.target.forward(next_obs)
+        q_next_target = self.target._forward(next_obs)
         if self.config.double:
             # The online network's pass on s' comes before its pass on s (td_backward),
             # whose cache the backward pass needs.
-            q_next_online = self.online.forward(next_obs)
+            q_next_online = self.online._forward(next_obs)
             return core.double_q_target(reward, q_next_online, q_next_target, gamma, terminated)
         return core.max_q_target(reward, q_next_target, gamma, terminated)
 
@@ -406,7 +414,17 @@ class Agent:
         q : array (B, n_actions)
             ``Q(s, .)``.
         """
-        q = self.online.forward(obs)
+        return self._td_backward(check_batch(obs, self.obs_dim, self.dtype), actions, y, weights)
+
+    def _td_backward(
+        self,
+        obs: np.ndarray,
+        actions: np.ndarray,
+        y: np.ndarray,
+        weights: np.ndarray | None = None,
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """:meth:`td_backward` of checked states, through the networks' unchecked passes."""
+        q = self.online._forward(obs)
         rows = np.arange(q.shape[0])
         q_sa = q[rows, actions]
         loss = core.td_loss(q_sa, y, weights, self.config.huber, "mean")
@@ -418,7 +436,7 @@ class Agent:
         grad = np.zeros_like(q)  # dL/dQ(s, a) is zero for the actions not taken
         grad[rows, actions] = core.td_loss_grad(td_error, weights, self.config.huber)
         self.online.zero_grad()
-        self.online.backward_params(grad)  # the input s is data: no dL/ds needed
+        self.online._backward_params(grad)  # the input s is data: no dL/ds needed
         return loss, td_error, q
 
     def curiosity(self, obs: object, actions: object, next_obs: object) -> np.ndarray | None:

@@ -185,18 +185,22 @@ class ICM:
         obs = self._obs(obs, "obs")
         return obs if self.networks.encoder is None else self.networks.encoder.forward(obs)
 
+    # The three helpers below take checked arrays (the public methods check them, or a
+    # replay memory did when it stored them), so they call the networks through the
+    # unchecked passes of the module contract (curiousq.nn.module).
     def _both_features(self, s: np.ndarray, s2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """phi(s) and phi(s') from one encoder pass over the stacked batch (one cache)."""
         if self.networks.encoder is None:
             return s, s2
-        phi = self.networks.encoder.forward(np.concatenate([s, s2]))
+        phi = self.networks.encoder._forward(np.concatenate([s, s2]))
         return phi[: s.shape[0]], phi[s.shape[0] :]
 
     def _predict_next(self, phi: np.ndarray, a: np.ndarray) -> np.ndarray:
-        return self.networks.forward_model.forward(np.concatenate([phi, self._one_hot[a]], axis=1))
+        x = np.concatenate([phi, self._one_hot[a]], axis=1)
+        return self.networks.forward_model._forward(x)
 
     def _action_logits(self, phi: np.ndarray, phi2: np.ndarray) -> np.ndarray:
-        return self.networks.inverse_model.forward(np.concatenate([phi, phi2], axis=1))
+        return self.networks.inverse_model._forward(np.concatenate([phi, phi2], axis=1))
 
     def predict_next(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
         r"""Eq. 19, the forward model: :math:`\hat\phi(s_{t+1})`, shape ``(B, feature_dim)``."""
@@ -273,17 +277,18 @@ class ICM:
         log_probs = core.log_softmax(logits)
         l_inverse = core.inverse_loss(log_probs, a, "mean")  # eq. 26
         g_logits = core.inverse_loss_grad(log_probs, a).astype(logits.dtype, copy=False)
+        # The gradients are ours, of the outputs just computed: the unchecked passes again.
         if nets.encoder is None:  # nothing below the models to train: skip their input gradients
-            nets.forward_model.backward_params(beta * g_pred)
-            nets.inverse_model.backward_params((1.0 - beta) * g_logits)
+            nets.forward_model._backward_params(beta * g_pred)
+            nets.inverse_model._backward_params((1.0 - beta) * g_logits)
         else:
-            g_forward_in = nets.forward_model.backward(beta * g_pred)
-            g_inverse_in = nets.inverse_model.backward((1.0 - beta) * g_logits)
+            g_forward_in = nets.forward_model._backward(beta * g_pred)
+            g_inverse_in = nets.inverse_model._backward((1.0 - beta) * g_logits)
             g_phi, g_phi2 = g_inverse_in[:, :f], g_inverse_in[:, f:]
             if self.train_encoder_with_forward:
                 g_phi = g_phi + g_forward_in[:, :f]  # through the forward model's input
                 g_phi2 = g_phi2 - beta * g_pred  # through the target phi(s')
-            nets.encoder.backward_params(np.concatenate([g_phi, g_phi2]))
+            nets.encoder._backward_params(np.concatenate([g_phi, g_phi2]))
         total = equations.icm_loss(l_inverse, l_forward, beta)
         losses = {"forward": l_forward, "inverse": float(l_inverse), "total": float(total)}
         return losses, self.eta * per_sample  # eq. 23: eta times the per-sample forward loss
