@@ -160,7 +160,10 @@ def load_checkpoint(path: str | os.PathLike, agent: Any, env: Any) -> TrainLog:
     and what is wrong: not a readable ``.npz`` (empty, truncated, corrupted),
     another version, made for another environment, preset or dtype
     (:func:`run_identity`) or with another config, a missing or malformed
-    part, or NaN/inf anywhere in the agent's state.
+    part, NaN/inf anywhere in the agent's state, negative counts
+    (``state_visits``, visit counts, counters), stored replay actions outside
+    the environment's actions, or NaN in a log column that never holds one
+    (all but the losses and ``q_max`` of episodes without an update).
     """
     arrays = load_arrays(path)
     version = arrays.get("version")
@@ -186,6 +189,9 @@ def load_checkpoint(path: str | os.PathLike, agent: Any, env: Any) -> TrainLog:
     bad = _non_finite(state)
     if bad:
         raise ValueError(f"{path}: the agent's state holds NaN or inf in {', '.join(bad[:5])}")
+    problem = _out_of_range(state, env) or _bad_log(arrays)
+    if problem:
+        raise ValueError(f"{path}: {problem}")
     rng = _env_rng(env)
     before_agent, before_rng = agent.state_dict(), rng.bit_generator.state
     try:
@@ -198,6 +204,46 @@ def load_checkpoint(path: str | os.PathLike, agent: Any, env: Any) -> TrainLog:
         what = f"missing {err}" if isinstance(err, KeyError) else str(err)
         raise ValueError(f"{path}: {what}") from err
     return log
+
+
+COUNTS = ("state_visits", "visit_counts", "bonus_counts", "counters")
+"""State entries that count things: never negative."""
+
+LOG_MAY_BE_NAN = ("episode.td_loss", "episode.icm_forward", "episode.icm_inverse", "episode.q_max")
+"""Log columns that are NaN by definition sometimes (no update in the episode)."""
+
+LOG_COUNTS = ("episode", "length", "collisions", "env_steps", "learn_steps", "steps")
+
+
+def _out_of_range(state: dict[str, np.ndarray], env: Any) -> str | None:
+    """A count below zero, or a stored action that is not one of the environment's; or None."""
+    for key, value in state.items():
+        name = key.rsplit(".", 1)[-1]
+        if name in COUNTS and value.size and value.dtype.kind in "iuf" and (value < 0).any():
+            return f"{key} holds negative counts (down to {value.min()})"
+        if name == "action" and value.size:
+            if value.dtype.kind not in "iu":
+                return f"{key} must hold integer actions, got dtype {value.dtype}"
+            n = getattr(getattr(env, "action_space", None), "n", None)
+            if value.min() < 0 or (n is not None and value.max() >= int(n)):
+                return (
+                    f"{key} holds actions from {value.min()} to {value.max()}; "
+                    f"the environment's are 0 .. {int(n) - 1 if n is not None else '?'}"
+                )
+    return None
+
+
+def _bad_log(arrays: dict[str, np.ndarray]) -> str | None:
+    """NaN where the log never has one, or a negative count; or None."""
+    for key, value in arrays.items():
+        if not key.startswith(("log.episode.", "log.eval.")) or value.dtype.kind != "f":
+            continue
+        column = key[4:]
+        if column not in LOG_MAY_BE_NAN and column != "eval.return" and np.isnan(value).any():
+            return f"the training log's {column} holds NaN"
+        if column.split(".", 1)[1] in LOG_COUNTS and (value < 0).any():
+            return f"the training log's {column} holds negative values"
+    return None
 
 
 def _differences(saved: Any, mine: Any, prefix: str = "") -> list[tuple[str, Any, Any]]:

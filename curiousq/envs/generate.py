@@ -17,6 +17,12 @@ from curiousq.envs.gridmap import GridMap
 from curiousq.envs.moves import reachable_mask
 from curiousq.validate import check_nbytes, finite_number, is_int, positive_int
 
+MAX_CELLS = 10**8
+"""The most cells :func:`random_map` draws (10^4 x 10^4): larger is refused before allocating."""
+
+BYTES_PER_CELL = 32
+"""Peak memory of :func:`random_map` per cell (measured: about 30 bytes)."""
+
 
 def _as_size(size: object) -> tuple[int, int]:
     def ok(v: object) -> bool:
@@ -80,7 +86,8 @@ def random_map(
     Raises
     ------
     ValueError
-        ``obstacle_ratio`` outside [0, 1), more obstacles than cells, bad
+        More than :data:`MAX_CELLS` cells or than the memory allows (checked
+        before allocating), ``obstacle_ratio`` outside [0, 1), more obstacles than cells, bad
         ``start``/``goal``, or no connected map within ``max_tries`` draws.
 
     Examples
@@ -102,8 +109,14 @@ def random_map(
         rng = np.random.default_rng(int(seed))  # type: ignore[call-overload]
     else:
         raise TypeError(f"seed must be a non-negative int or a numpy Generator, got {seed!r}")
-    # the grid, the candidate cells (int64), the picks and the search's distances (int64)
-    check_nbytes(25 * rows * cols, f"random_map of size {(rows, cols)}")
+    # the grid and its copy, the candidate cells (int64, twice while np.delete runs), the
+    # picks and the search's distances (int64): about 30 bytes per cell measured at the peak
+    check_nbytes(BYTES_PER_CELL * rows * cols, f"random_map of size {(rows, cols)}")
+    if rows * cols > MAX_CELLS:
+        raise ValueError(
+            f"random_map of size {(rows, cols)} has {rows * cols:,} cells, more than its limit "
+            f"of {MAX_CELLS:,} (about {BYTES_PER_CELL * MAX_CELLS / 2**30:.0f} GiB at the peak)"
+        )
     empty = np.zeros((rows, cols), dtype=bool)
     # GridMap checks start and goal (on the map, distinct) with the argument's name.
     probe = GridMap(

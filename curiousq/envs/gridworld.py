@@ -164,6 +164,7 @@ class GridWorld:
         self.render_mode: str | None = settings.render_mode
         self.dtype: np.dtype = settings.dtype
         self._moves = moves(self.connectivity)
+        self._headings = [compass_angle(*move) for move in self._moves]  # of each action
 
         # Moves to the goal from every cell (-1: the goal is unreachable).
         self._goal_steps = bfs_steps(grid_map.obstacles, grid_map.goal, self.connectivity)
@@ -297,6 +298,8 @@ class GridWorld:
         self._rng = rng
 
     def _action(self, action: object) -> int:
+        if type(action) is int and 0 <= action < len(self._moves):  # the usual case
+            return action
         if isinstance(action, np.ndarray) and action.shape == ():
             action = action[()]
         return integer(action, "action", minimum=0, maximum=len(self._moves) - 1)
@@ -371,9 +374,9 @@ class GridWorld:
 
     def _observe(self, cell: Cell, heading: float | None = None) -> np.ndarray:
         r, c = cell
-        rows, cols = self.grid_map.shape
         if self.observation == "index":
-            return np.int64(r * cols + c)  # type: ignore[return-value]
+            return np.int64(r * self.grid_map.shape[1] + c)  # type: ignore[return-value]
+        rows, cols = self.grid_map.shape
         if self.observation == "paper":
             if self.angle == "goal":
                 gr, gc = self.grid_map.goal
@@ -490,22 +493,28 @@ class GridWorld:
         if self._done:
             raise RuntimeError("the episode has ended; call reset()")
         a = self._action(action)
-        rng = self.np_random
         slipped = False
-        if self.slip > 0.0 and rng.random() < self.slip:
+        if self.slip > 0.0 and self.np_random.random() < self.slip:
             slipped = True
-            a = int(rng.integers(self.n_actions))
+            a = int(self.np_random.integers(self.n_actions))
         nxt, reward, terminated, collided = self._transition(self._cell, a, self._occupied)
-        self._heading = compass_angle(*self._moves[a])
+        self._heading = self._headings[a]
         self._cell = nxt
         self._steps += 1
         self._path.append(nxt)
         if self._moving and not terminated and self._steps % self.move_every == 0:
-            self._move_obstacles(rng)
+            self._move_obstacles(self.np_random)
         truncated = not terminated and self._steps >= self.max_steps
         self._done = terminated or truncated
-        info = self._info()
-        info.update(collided=collided, action=a, slipped=slipped)
+        info = {
+            "cell": nxt,
+            "collided": collided,
+            "visited": CellPath(self._path, len(self._path)),
+            "moving": tuple(self._moving),
+            "steps": self._steps,
+            "action": a,
+            "slipped": slipped,
+        }
         return self._observe(nxt), reward, terminated, truncated, info
 
     def _move_obstacles(self, rng: np.random.Generator) -> None:

@@ -93,8 +93,31 @@ def reachable_mask(
     return bfs_steps(obstacles, source, connectivity) >= 0
 
 
+def obstacle_grid(obstacles: object) -> np.ndarray:
+    """``obstacles`` as a 2-D boolean array (True = obstacle); 0/1 integers are accepted.
+
+    Raises ``TypeError`` for another dtype and ``ValueError`` for another
+    number of dimensions or integers other than 0 and 1, naming what was given.
+    """
+    grid = np.asarray(obstacles)
+    if grid.ndim != 2:
+        raise ValueError(f"obstacles must be a 2-D grid, got an array of shape {grid.shape}")
+    if grid.dtype == bool:
+        return grid
+    if grid.dtype.kind in "iu":
+        if grid.size and not np.isin(grid, (0, 1)).all():
+            raise ValueError(
+                "obstacles must be boolean (True = obstacle) or 0/1 integers, got integers "
+                f"from {grid.min()} to {grid.max()}"
+            )
+        return grid.astype(bool)
+    raise TypeError(f"obstacles must be a boolean grid (True = obstacle), got dtype {grid.dtype}")
+
+
 def bfs_steps(obstacles: np.ndarray, source: tuple[int, int], connectivity: int = 4) -> np.ndarray:
     """Number of moves from ``source`` to every cell (-1 where unreachable).
+
+    ``obstacles`` is a 2-D boolean grid (0/1 integers are accepted: :func:`obstacle_grid`).
 
     With 4-connectivity this is also the shortest path length; with 8 it counts
     moves, not length (use Dijkstra for length).
@@ -104,6 +127,7 @@ def bfs_steps(obstacles: np.ndarray, source: tuple[int, int], connectivity: int 
     takes seconds): the cells at distance ``k + 1`` are the legal moves
     (:func:`can_move`) out of the cells at distance ``k`` not reached before.
     """
+    obstacles = obstacle_grid(obstacles)
     rows, cols = obstacles.shape
     if not (0 <= source[0] < rows and 0 <= source[1] < cols):
         raise ValueError(f"source {tuple(source)} is outside the map of shape {(rows, cols)}")
@@ -151,7 +175,12 @@ def bfs_path(
     >>> grid = np.array([[False, True], [False, False]])
     >>> bfs_path(grid, (0, 0), (1, 1))
     [(0, 0), (1, 0), (1, 1)]
+    >>> bfs_path(np.array([[0, 1], [0, 0]]), (0, 0), (1, 1))  # 0/1 integers: the same
+    [(0, 0), (1, 0), (1, 1)]
     """
+    obstacles = obstacle_grid(obstacles)
+    if not in_bounds(obstacles.shape, start):
+        raise ValueError(f"start {tuple(start)} is outside the map of shape {obstacles.shape}")
     steps = bfs_steps(obstacles, goal, connectivity)
     if steps[start] < 0:
         return None

@@ -7,7 +7,13 @@ exploration strategy, the random generator, an optional count bonus, the
 ``observe``, ``state_dict``) and ``.npz`` saving.
 :class:`~curiousq.tabular.QLearning` (eq. 1) and
 :class:`~curiousq.tabular.DoubleQLearning` (eq. 2) add only their tables,
-``action_values`` and ``learn``.
+``action_values`` and ``update``.
+
+A transition is checked once, where it enters (:meth:`TabularAgent.observe`
+or :meth:`TabularAgent.learn`); ``update`` then works on plain Python
+numbers. One step of training touches four table entries, so the arithmetic
+is done on Python floats and short lists: NumPy pays off on whole tables,
+not on four numbers.
 """
 
 from __future__ import annotations
@@ -22,7 +28,6 @@ from typing import Any
 
 import numpy as np
 
-from curiousq.equations import total_reward
 from curiousq.explore import CountBonus, EpsilonGreedy
 from curiousq.files import atomic_write
 from curiousq.nn.io import load_arrays
@@ -35,6 +40,23 @@ from curiousq.validate import (
     non_negative_int,
     positive_int,
 )
+
+INTEGERS = (int, np.integer)  # a bool is an int too: refused apart
+BOOLS = (bool, np.bool_)
+
+
+def greedy_action(values: list[float], rng: np.random.Generator) -> int:
+    """A maximal entry of ``values``, ties broken at random by one key per action.
+
+    The draws and the choice of :func:`curiousq.equations.argmax_ties` with a
+    generator (a random key for every action; among the maximal entries the
+    one with the largest key), on a Python list: on four actions plain Python
+    is several times faster than NumPy.
+    """
+    keys = rng.random(len(values)).tolist()  # drawn even without a tie, as argmax_ties does
+    best = max(values)
+    ties = [a for a, value in enumerate(values) if value == best]
+    return ties[0] if len(ties) == 1 else max(ties, key=lambda a: keys[a])
 
 
 @dataclass(frozen=True)
@@ -175,9 +197,27 @@ class TabularAgent:
         """The values the agent acts on in ``state``, shape (n_actions,)."""
         raise NotImplementedError
 
-    def learn(self, state: int, action: int, reward: float, next_state: int, terminated: bool):
-        """Update the table(s) with one transition."""
+    def update(
+        self, state: int, action: int, reward: float, next_state: int, terminated: bool
+    ) -> None:
+        """The update rule on one transition whose arguments are already checked.
+
+        ``state`` and ``next_state`` are ints in ``[0, n_states)``, ``action``
+        an int in ``[0, n_actions)``, ``reward`` a finite float, ``terminated``
+        a bool (what :meth:`learn` and :meth:`observe` make of their arguments).
+        """
         raise NotImplementedError
+
+    def learn(
+        self, state: object, action: object, reward: object, next_state: object, terminated: object
+    ) -> None:
+        """Update the table(s) with one transition (the reward as it is, no count bonus).
+
+        Raises ``TypeError``/``ValueError`` for a state or action out of range,
+        a non-finite reward or a non-bool ``terminated`` (the tables unchanged,
+        no random draw), and ``ValueError`` if the new value would overflow.
+        """
+        self.update(*self._check_transition(state, action, reward, next_state, terminated))
 
     @property
     def q(self) -> np.ndarray:
@@ -192,12 +232,15 @@ class TabularAgent:
     ) -> tuple[int, int, float, int, bool]:
         """The arguments of :meth:`learn`, checked: indices in range, a finite reward, a bool."""
         s, s2 = self.state_index(state), self.state_index(next_state)
-        if not is_int(action):
+        if isinstance(action, BOOLS) or not isinstance(action, INTEGERS):
             raise TypeError(f"action must be an int, got {type(action).__name__} {action!r}")
         if not 0 <= action < self.n_actions:  # type: ignore[operator]
             raise ValueError(f"action must be in [0, {self.n_actions}), got {action}")
-        r = finite_number(reward, "reward")
-        if not isinstance(terminated, bool | np.bool_):
+        if type(reward) is float and math.isfinite(reward):  # the usual case: the env's float
+            r = reward
+        else:
+            r = finite_number(reward, "reward")
+        if not isinstance(terminated, BOOLS):
             raise TypeError(f"terminated must be a bool, got {type(terminated).__name__}")
         return s, int(action), r, s2, bool(terminated)  # type: ignore[call-overload]
 
@@ -215,14 +258,18 @@ class TabularAgent:
 
     # -- acting --------------------------------------------------------------
     def state_index(self, observation: object) -> int:
-        """Check a discrete observation and return it as an int."""
-        obs = np.asarray(observation)
-        if obs.shape != () or obs.dtype.kind not in "iu":
-            raise TypeError(
-                f"observations must be integer state indices, got {observation!r} "
-                '(use GridWorld(..., observation="index"))'
-            )
-        s = int(obs)
+        """A discrete observation (an integer or a 0-d integer array), checked, as an int."""
+        if isinstance(observation, INTEGERS) and not isinstance(observation, bool):
+            # the usual case: an int, or the env's numpy.int64
+            s = int(observation)  # type: ignore[call-overload]
+        else:
+            obs = np.asarray(observation)
+            if obs.shape != () or obs.dtype.kind not in "iu":
+                raise TypeError(
+                    f"observations must be integer state indices, got {observation!r} "
+                    '(use GridWorld(..., observation="index"))'
+                )
+            s = int(obs)
         if not 0 <= s < self.n_states:
             raise ValueError(f"state {s} is outside [0, {self.n_states})")
         return s
@@ -233,12 +280,23 @@ class TabularAgent:
         The greedy action is the first maximal one (deterministic, no random
         draw), as in :func:`curiousq.agents.greedy_path`. ``state`` must be
         an integer in ``[0, n_states)`` (see :meth:`state_index`).
+
+        With an :class:`~curiousq.explore.EpsilonGreedy` strategy the choice is
+        made here, on Python numbers (the draws and the action of
+        ``EpsilonGreedy.select``, see :func:`~curiousq.explore.epsilon_greedy`
+        and :func:`greedy_action`); other strategies get the NumPy row.
         """
         state = self.state_index(state)
-        q = self.action_values(state)
-        if explore:
-            return int(self.strategy.select(q, self.rng, key=state))
-        return int(np.argmax(q))
+        if not explore:
+            values = self.action_values(state).tolist()
+            return values.index(max(values))  # the first maximal one, as np.argmax
+        if type(self.strategy) is EpsilonGreedy:
+            # EpsilonGreedy.select's draws (the coin, then a random action or the keys of
+            # greedy_action), on Python numbers
+            if self.rng.random() < self.strategy.epsilon:
+                return int(self.rng.integers(self.n_actions))
+            return greedy_action(self.action_values(state).tolist(), self.rng)
+        return int(self.strategy.select(self.action_values(state), self.rng, key=state))
 
     @property
     def epsilon(self) -> float:
@@ -272,8 +330,8 @@ class TabularAgent:
         self.state_visits[next_state] += 1
         r_int = self.bonus.visit(next_state) if self.bonus is not None else 0.0
         self.last_bonus = r_int
-        r = total_reward(reward, r_int, self.config.e_scale, self.config.i_scale)
-        self.learn(state, action, r, next_state, terminated)
+        r = self.config.e_scale * reward + self.config.i_scale * r_int  # eq. 20
+        self.update(state, action, r, next_state, terminated)
         self.env_steps += 1
         self.learn_steps += 1
 

@@ -5,14 +5,14 @@ r"""Tabular Q-learning, eq. 1.
 One table ``Q`` of shape ``(n_states, n_actions)``. The agent acts on ``Q``
 with its exploration strategy and, after every step, moves ``Q(s, a)`` a
 fraction ``alpha`` towards the target; a terminal step does not bootstrap.
-The update itself is :func:`curiousq.equations.q_learning_update`.
+The update does the arithmetic of :func:`curiousq.equations.q_learning_update`
+on Python floats.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from curiousq.equations import q_learning_update
 from curiousq.tabular.base import TabularAgent
 
 
@@ -51,24 +51,18 @@ class QLearning(TabularAgent):
         """``Q(state, .)``."""
         return self.table[state]
 
-    def learn(
+    def update(
         self, state: int, action: int, reward: float, next_state: int, terminated: bool
     ) -> None:
         """Eq. 1 on the entry ``(state, action)``.
 
-        Raises ``TypeError``/``ValueError`` for a state or action out of range,
-        a non-finite reward or a non-bool ``terminated`` (the table unchanged),
-        and ``ValueError`` if the new value would overflow to inf.
+        The arithmetic of :func:`curiousq.equations.q_learning_update`, on
+        Python floats; the arguments are checked (see
+        :meth:`~curiousq.tabular.base.TabularAgent.learn`). A ``ValueError``
+        if the new value would overflow to inf (the table unchanged).
         """
-        state, action, reward, next_state, terminated = self._check_transition(
-            state, action, reward, next_state, terminated
-        )
-        new = q_learning_update(
-            self.table[state, action],
-            reward,
-            self.table[next_state],
-            self.alpha,
-            self.gamma,
-            terminated,
-        )
+        best_next = 0.0 if terminated else max(self.table[next_state].tolist())
+        target = reward + self.gamma * best_next
+        old = float(self.table[state, action])
+        new = old + self.alpha * (target - old)
         self.table[state, action] = self._checked_value(new, state, action)

@@ -1,3 +1,4 @@
+import copy
 import doctest
 import importlib
 
@@ -14,6 +15,7 @@ from curiousq.agents import (
 )
 from curiousq.agents import make_env as make_preset_env
 from curiousq.envs import GridMap, GridWorld, Rewards, bfs_steps
+from curiousq.equations import double_q_update
 from curiousq.explore import UCB, Boltzmann, CountBonus, EpsilonGreedy, LinearSchedule
 from curiousq.tabular import DoubleQLearning, QLearning, value_iteration
 
@@ -151,21 +153,36 @@ def test_resume_from_a_checkpoint_equals_uninterrupted(tmp_path, cls):
 
 
 def test_double_q_updates_each_table_about_half_the_time(monkeypatch):
-    import curiousq.tabular.double_q as module
-
     env = make_env(MAP_4X4, max_steps=40)
     agent = DoubleQLearning.for_env(env, alpha=0.5, seed=3)
     updated = []
-    real_update = module.double_q_update
+    real_update = agent.update
 
-    def recording_update(qa_sa, reward, qa_next, qb_next, *args):
-        # the table being updated selects (qa_next), the other one evaluates
-        in_a = np.shares_memory(qa_next, agent.q_a)
-        assert in_a != np.shares_memory(qb_next, agent.q_a)
+    def recording_update(state, action, reward, next_state, terminated):
+        # the coin the update is about to draw, read from a copy of the generator
+        in_a = copy.deepcopy(agent.rng).random() < 0.5
+        qa, qb = agent.q_a.copy(), agent.q_b.copy()
+        real_update(state, action, reward, next_state, terminated)
+        # the table being updated selects (its own row), the other one evaluates: eq. 2,
+        # the bits of curiousq.equations.double_q_update; the other table is unchanged
+        (first, second), (new, same) = (
+            ((qa, qb), (agent.q_a, agent.q_b)) if in_a else ((qb, qa), (agent.q_b, agent.q_a))
+        )
+        expected = double_q_update(
+            first[state, action],
+            reward,
+            first[next_state],
+            second[next_state],
+            0.5,
+            0.9,
+            terminated,
+        )
+        assert new[state, action] == expected
+        first[state, action] = expected
+        assert np.array_equal(new, first) and np.array_equal(same, second)
         updated.append("a" if in_a else "b")
-        return real_update(qa_sa, reward, qa_next, qb_next, *args)
 
-    monkeypatch.setattr(module, "double_q_update", recording_update)
+    monkeypatch.setattr(agent, "update", recording_update)
     h = train(agent, env, 300, progress=False)
     assert len(updated) == h["length"].sum() > 1500
     assert abs(updated.count("a") / len(updated) - 0.5) < 0.04  # a fair coin
@@ -244,18 +261,18 @@ def test_count_bonus_is_learned_from_and_logged_as_intrinsic():
     env = make_env(MAP_5X5, rewards=Rewards(goal=1.0, collision=-0.25), max_steps=40)
     bonus = CountBonus("sqrt", scale=0.5)
     agent = QLearning.for_env(env, alpha=0.5, bonus=bonus, strategy=EpsilonGreedy(0.2), seed=0)
-    learned, env_rewards, real_learn, real_step = [], [], agent.learn, env.step
+    learned, env_rewards, real_update, real_step = [], [], agent.update, env.step
 
     def step(action):
         out = real_step(action)
         env_rewards.append(out[1])
         return out
 
-    def learn(state, action, reward, next_state, terminated):
+    def update(state, action, reward, next_state, terminated):  # what observe learns from
         learned.append((reward, next_state))
-        real_learn(state, action, reward, next_state, terminated)
+        real_update(state, action, reward, next_state, terminated)
 
-    env.step, agent.learn = step, learn
+    env.step, agent.update = step, update
     h = train(agent, env, 20, progress=False)
     # the agent learns from r + scale / sqrt(N(s')), counting the visit of s' first
     seen: dict[int, int] = {}
