@@ -1,4 +1,5 @@
-"""The course notebooks, copied out of the installed package (``curiousq notebooks DIR``).
+"""The course notebooks, copied out of the installed package (``curiousq notebooks DIR``),
+and the stored results they load (:func:`stored_results`).
 
 The notebooks live in the repository's ``notebooks/`` folder (and
 ``notebooks/solutions/``). A wheel (``pip install .`` or from an index) ships
@@ -6,6 +7,11 @@ a copy of them inside the package, as ``curiousq/notebooks/``: ``setup.py``
 adds them while it builds the package. An editable install
 (``pip install -e .``) ships nothing and reads them from the clone's
 ``notebooks/`` folder, next to the package's source.
+
+The same goes for the stored full-budget runs that notebooks 08 and 11 show
+(the ablation's records, the ``curiousq reproduce`` run's records): they live
+in the repository's ``docs/results/``, and a wheel ships the part the
+notebooks read as ``curiousq/results/`` (see :data:`STORED_RESULTS`).
 """
 
 from __future__ import annotations
@@ -18,6 +24,37 @@ from curiousq.files import atomic_write
 PACKAGE = Path(__file__).resolve().parent
 SHIPPED = PACKAGE / "notebooks"  # in a wheel
 CHECKOUT = PACKAGE.parent / "notebooks"  # in a clone (editable install)
+SHIPPED_RESULTS = PACKAGE / "results"  # in a wheel
+CHECKOUT_RESULTS = PACKAGE.parent / "docs" / "results"  # in a clone
+
+STORED_RESULTS = {
+    "ablation": "the ablation of notebook 08: one JSON record per run (docs/results/ablation/)",
+    "reproduce": (
+        "the stored `curiousq reproduce --budget full` run of notebook 11: run.json, "
+        "records/ (every record) and the three figures the notebook shows"
+    ),
+}
+"""The stored runs a wheel ships (setup.py copies them), by name, and what each holds."""
+
+
+def stored_results(name: str) -> Path:
+    """The folder of the stored run ``name`` (a key of :data:`STORED_RESULTS`).
+
+    The wheel's shipped copy (``curiousq/results/<name>``), else the clone's
+    ``docs/results/<name>``. Raises ``ValueError`` for an unknown name and
+    ``FileNotFoundError`` when neither folder exists.
+    """
+    if name not in STORED_RESULTS:
+        raise ValueError(
+            f"name: expected one of {', '.join(map(repr, STORED_RESULTS))}, got {name!r}"
+        )
+    for folder in (SHIPPED_RESULTS / name, CHECKOUT_RESULTS / name):
+        if folder.is_dir():
+            return folder
+    raise FileNotFoundError(
+        f"no stored results {name!r} in {SHIPPED_RESULTS} (installed package) or "
+        f"{CHECKOUT_RESULTS} (a clone): reinstall curiousq, or use a clone of the repository"
+    )
 
 
 def notebooks_folder() -> Path:
@@ -60,6 +97,11 @@ def copy_notebooks(destination: str | Path, *, force: bool = False) -> list[Path
     """
     if not isinstance(destination, (str, Path)):
         raise TypeError(f"destination: expected a path, got {type(destination).__name__}")
+    if not str(destination).strip():  # Path("") is the current folder: never what was meant
+        raise ValueError(
+            "destination: the folder name is empty (an unset shell variable?); "
+            "give the folder to copy the notebooks into"
+        )
     destination = Path(destination)
     if destination.exists() and not destination.is_dir():
         raise ValueError(f"destination: {destination} exists and is not a folder")

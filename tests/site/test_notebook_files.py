@@ -84,6 +84,7 @@ def test_a_built_wheel_ships_the_notebooks_inside_the_package(tmp_path):
     ignore = shutil.ignore_patterns("__pycache__", ".ipynb_checkpoints", "*.egg-info")
     shutil.copytree(ROOT / "curiousq", src / "curiousq", ignore=ignore)
     shutil.copytree(ROOT / "notebooks", src / "notebooks", ignore=ignore)
+    shutil.copytree(ROOT / "docs" / "results", src / "docs" / "results", ignore=ignore)
     subprocess.run(
         [
             sys.executable,
@@ -113,3 +114,40 @@ def test_a_built_wheel_ships_the_notebooks_inside_the_package(tmp_path):
             zf.read("curiousq/notebooks/01_q_learning.ipynb")
             == (ROOT / "notebooks" / "01_q_learning.ipynb").read_bytes()
         )
+        # the stored runs notebooks 08 and 11 load, byte for byte
+        results = ROOT / "docs" / "results"
+        ablation = sorted((results / "ablation").glob("*.json"))
+        records = sorted((results / "reproduce" / "records").rglob("*.json"))
+        assert ablation and records
+        for path in [*ablation, *records, results / "reproduce" / "run.json"]:
+            name = "curiousq/results/" + path.relative_to(results).as_posix()
+            assert zf.read(name) == path.read_bytes()
+        shipped_results = [n for n in zf.namelist() if n.startswith("curiousq/results/")]
+        assert len(shipped_results) == len(ablation) + len(records) + 1 + 3  # + 3 figures
+    assert wheel.stat().st_size < 4_000_000  # a reasonable download
+
+
+def test_stored_results_are_found_in_the_clone():
+    assert notebook_files.stored_results("ablation") == ROOT / "docs" / "results" / "ablation"
+    reproduce = notebook_files.stored_results("reproduce")
+    assert (reproduce / "run.json").is_file() and any((reproduce / "records").rglob("*.json"))
+    with pytest.raises(ValueError, match="name: expected one of 'ablation', 'reproduce'"):
+        notebook_files.stored_results("tuning")
+
+
+def test_stored_results_missing_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(notebook_files, "SHIPPED_RESULTS", tmp_path / "a")
+    monkeypatch.setattr(notebook_files, "CHECKOUT_RESULTS", tmp_path / "b")
+    with pytest.raises(FileNotFoundError, match="no stored results 'ablation'"):
+        notebook_files.stored_results("ablation")
+
+
+def test_an_empty_folder_name_is_refused(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    for empty in ("", "  "):
+        with pytest.raises(ValueError, match="the folder name is empty"):
+            notebook_files.copy_notebooks(empty)
+        with pytest.raises(SystemExit) as stop:
+            main(["notebooks", empty])
+        assert stop.value.code == 2 and "folder name is empty" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing written into the current folder
