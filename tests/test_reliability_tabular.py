@@ -200,3 +200,19 @@ def test_tabular_preset_refuses_replay_and_network_options():
         make_agent("double_q", env, dueling="max")
     with pytest.raises(ValueError, match="no ICM"):
         make_agent("double_q", env, icm=True)
+
+
+def test_training_stops_when_a_return_overflows():
+    # rewards of +-1e308 are finite, but two of them do not add up in float64
+    from curiousq.agents import NonFiniteError, train
+    from curiousq.envs import GridMap, Rewards
+
+    env = make_env(
+        "double_q",
+        GridMap.from_text("S...\n.##.\n....\n#..G\n"),
+        rewards=Rewards(goal=1e308, collision=-1e308, step=0.0),
+    )
+    agent = make_agent("double_q", env, seed=0)
+    with pytest.raises(NonFiniteError, match=r"episode 0 at step 1: .* -inf .* too large"):
+        train(agent, env, 200, progress=False)
+    assert agent.episode == 0 and np.isfinite(agent.q).all()  # stopped in episode 0, tables finite

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from curiousq.agents.agent import NonFiniteError
@@ -49,6 +50,7 @@ def train(
     progress: bool = True,
     log: TrainLog | None = None,
     divergence_factor: float | None = DIVERGENCE_FACTOR,
+    blas_threads: int | None = 1,
 ) -> TrainLog:
     """Train ``agent`` on ``env`` until it has run ``episodes`` episodes in total.
 
@@ -108,7 +110,14 @@ def train(
         of the Q network or the ICM is not finite. None turns the size checks
         off (the finiteness checks stay).
         A tabular agent reports no update statistics: its table updates refuse
-        to overflow instead.
+        to overflow instead. For every agent, an episode whose return stops
+        being finite (rewards too large to add up) stops training.
+    blas_threads : int >= 1 or None, default 1
+        Threads of the BLAS library (OpenBLAS, MKL) while training, set with
+        threadpoolctl and restored on return. The networks here are small:
+        with more threads a step spends its time starting threads (the
+        improved agent ran 8x slower with OpenBLAS's default on two cores).
+        None leaves the threads as they are.
 
     Returns
     -------
@@ -117,8 +126,8 @@ def train(
     Raises
     ------
     NonFiniteError
-        A reward, TD loss or Q-value became NaN or infinite; the message
-        names the episode and step.
+        A reward, TD loss, Q-value or an episode's return became NaN or
+        infinite; the message names the episode and step.
     DivergenceError
         The divergence guard above (a subclass of NonFiniteError).
 
@@ -147,6 +156,8 @@ def train(
             positive_int(value, name)
     if divergence_factor is not None:
         divergence_factor = finite_number(divergence_factor, "divergence_factor", low=1.0)
+    if blas_threads is not None:
+        blas_threads = positive_int(blas_threads, "blas_threads")
     if not isinstance(resume, bool):
         raise TypeError(f"resume must be a bool, got {type(resume).__name__}")
     if (checkpoint_every is not None or resume) and checkpoint_path is None:
@@ -172,47 +183,49 @@ def train(
     )
     interrupted = False
     guard = DivergenceGuard(agent, divergence_factor)
-    try:
-        for episode in bar:
-            agent.begin_episode(episode, episodes)
-            obs, _ = env.reset(seed=agent.env_seed if episode == 0 else None)
-            row = _run_episode(agent, env, obs, episode, max_episode_steps, guard)
-            guard.check_state(episode)
-            agent.episode = episode + 1
-            row.update(
-                episode=episode,
-                epsilon=agent.epsilon,
-                env_steps=agent.env_steps,
-                learn_steps=agent.learn_steps,
-                wall_time=time.perf_counter() - clock,
-            )
-            log.append(row)
-            last = episode + 1 == episodes
-            if last or (eval_every is not None and (episode + 1) % eval_every == 0):
-                ev, cells = evaluate(agent, env, eval_max_steps)
-                ev["episode"] = episode + 1
-                log.append_eval(ev, cells)
-            stop = any([bool(cb(log, agent)) for cb in callbacks])
-            if checkpoint_path is not None and (
-                last
-                or stop
-                or (checkpoint_every is not None and (episode + 1) % checkpoint_every == 0)
-            ):
-                save_checkpoint(checkpoint_path, agent, env, log)
-            if progress:
-                recent = log.episodes["success"][-100:]
-                bar.set_postfix(
-                    ret=f"{row['extrinsic']:.2f}",
-                    success=f"{np.mean(recent):.2f}",
-                    eps=f"{agent.epsilon:.2f}",
-                    refresh=False,
+    # limits=None leaves the threads as they are
+    with threadpool_limits(limits=blas_threads, user_api="blas"):
+        try:
+            for episode in bar:
+                agent.begin_episode(episode, episodes)
+                obs, _ = env.reset(seed=agent.env_seed if episode == 0 else None)
+                row = _run_episode(agent, env, obs, episode, max_episode_steps, guard)
+                guard.check_state(episode)
+                agent.episode = episode + 1
+                row.update(
+                    episode=episode,
+                    epsilon=agent.epsilon,
+                    env_steps=agent.env_steps,
+                    learn_steps=agent.learn_steps,
+                    wall_time=time.perf_counter() - clock,
                 )
-            if stop:
-                break
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
+                log.append(row)
+                last = episode + 1 == episodes
+                if last or (eval_every is not None and (episode + 1) % eval_every == 0):
+                    ev, cells = evaluate(agent, env, eval_max_steps)
+                    ev["episode"] = episode + 1
+                    log.append_eval(ev, cells)
+                stop = any([bool(cb(log, agent)) for cb in callbacks])
+                if checkpoint_path is not None and (
+                    last
+                    or stop
+                    or (checkpoint_every is not None and (episode + 1) % checkpoint_every == 0)
+                ):
+                    save_checkpoint(checkpoint_path, agent, env, log)
+                if progress:
+                    recent = log.episodes["success"][-100:]
+                    bar.set_postfix(
+                        ret=f"{row['extrinsic']:.2f}",
+                        success=f"{np.mean(recent):.2f}",
+                        eps=f"{agent.epsilon:.2f}",
+                        refresh=False,
+                    )
+                if stop:
+                    break
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            bar.close()
     if interrupted:
         where = f"; resume from {checkpoint_path}" if checkpoint_path is not None else ""
         tqdm.write(f"interrupted after {agent.episode} episodes{where}")
@@ -254,6 +267,12 @@ def _run_episode(
                 guard.check_update(out, episode, steps)
         extrinsic += float(reward)
         bonus += agent.last_bonus
+        if not math.isfinite(extrinsic + bonus):  # finite rewards whose sum overflowed
+            raise NonFiniteError(
+                f"training stopped in episode {episode} at step {steps}: the episode's return "
+                f"is {extrinsic} (rewards) + {bonus} (count bonus), the rewards are too large "
+                "to be added up in float64"
+            )
         collisions += bool(info.get("collided", False))
         if curious:
             states.append(obs)

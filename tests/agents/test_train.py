@@ -274,3 +274,43 @@ def test_train_needs_episodes_when_the_agent_has_no_default():
     env = make_env("double_q", SMALL)
     with pytest.raises(TypeError, match="episodes"):
         train(QLearning.for_env(env), env)
+
+
+def _blas_threads() -> list[int]:
+    from threadpoolctl import threadpool_info
+
+    return [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+
+
+@pytest.mark.parametrize("preset", ["double_q", "improved"])
+def test_train_runs_with_one_blas_thread_unless_told_otherwise(preset):
+    from threadpoolctl import threadpool_limits
+
+    if not _blas_threads():
+        pytest.skip("threadpoolctl finds no BLAS library in this process")
+    env = make_env(preset, SMALL)
+    overrides = {} if preset == "double_q" else QUICK
+
+    def seen_by(**kwargs):
+        seen = []
+        agent = make_agent(preset, env, seed=0, **overrides)
+        train(
+            agent,
+            env,
+            2,
+            progress=False,
+            callbacks=[lambda *_: seen.append(_blas_threads())],
+            **kwargs,
+        )
+        return seen
+
+    with threadpool_limits(limits=2, user_api="blas"):  # the caller's setting, whatever it is
+        before = _blas_threads()
+        assert seen_by() == [[1] * len(before)] * 2  # every episode, every BLAS library
+        assert _blas_threads() == before  # and restored on return
+        assert seen_by(blas_threads=None) == [before] * 2  # None: left as it is
+        if max(before) >= 2:  # a BLAS that runs two threads on this machine
+            with threadpool_limits(limits=1, user_api="blas"):
+                assert seen_by(blas_threads=2) == [before] * 2
+    with pytest.raises(ValueError, match="blas_threads"):
+        train(make_agent(preset, env, seed=0, **overrides), env, 1, blas_threads=0)
