@@ -27,6 +27,7 @@ from curiousq.agents.evaluation import evaluate, reached_goal
 from curiousq.agents.guard import DIVERGENCE_FACTOR, DivergenceGuard
 from curiousq.agents.log import TrainLog
 from curiousq.agents.protocol import TrainableAgent
+from curiousq.envs import GridWorld
 from curiousq.equations import total_reward
 from curiousq.validate import finite_number, positive_int
 
@@ -247,25 +248,35 @@ def _run_episode(
     """
     cfg = agent.config
     curious = getattr(agent, "icm", None) is not None
+    # a GridWorld steps without building the info dict the loop does not need (unless
+    # its step was replaced: a subclass's or a wrapper's step is always called)
+    lean = (
+        isinstance(env, GridWorld) and type(env).step is GridWorld.step and "step" not in vars(env)
+    )
     extrinsic, bonus, steps, collisions = 0.0, 0.0, 0, 0
     td, fwd, inv, qmax = [], [], [], []
     states, actions, next_states = [], [], []
-    terminated = False
+    terminated = collided = False
     info: dict = {}
     while True:
         try:
             action = agent.act(obs)
-            next_obs, reward, terminated, truncated, info = env.step(action)
+            if lean:
+                next_obs, reward, terminated, truncated, collided = env.step_no_info(action)
+            else:
+                next_obs, reward, terminated, truncated, info = env.step(action)
+                collided = bool(info.get("collided", False))
             out = agent.observe(obs, action, reward, next_obs, terminated)
         except NonFiniteError as err:
             raise NonFiniteError(
                 f"training stopped in episode {episode} at step {steps}: {err}"
             ) from err
+        reward = float(reward)
         if guard is not None:
-            guard.see_reward(float(reward), agent.last_bonus)
+            guard.see_reward(reward, agent.last_bonus)
             if out is not None:
                 guard.check_update(out, episode, steps)
-        extrinsic += float(reward)
+        extrinsic += reward
         bonus += agent.last_bonus
         if not math.isfinite(extrinsic + bonus):  # finite rewards whose sum overflowed
             raise NonFiniteError(
@@ -273,7 +284,7 @@ def _run_episode(
                 f"is {extrinsic} (rewards) + {bonus} (count bonus), the rewards are too large "
                 "to be added up in float64"
             )
-        collisions += bool(info.get("collided", False))
+        collisions += collided
         if curious:
             states.append(obs)
             actions.append(action)
@@ -297,7 +308,7 @@ def _run_episode(
         "extrinsic": extrinsic,
         "intrinsic": intrinsic,
         "length": steps,
-        "success": reached_goal(env, terminated, info),
+        "success": reached_goal(env, terminated, {"cell": env.cell} if lean else info),
         "collisions": collisions,
         "td_loss": _mean(td),
         "icm_forward": _mean(fwd),

@@ -183,6 +183,7 @@ class GridWorld:
         self._heading = 0.0
         self._steps = 0
         self._done = False
+        self._applied, self._slipped = 0, False  # the last step's action and slip, for info
         self._path: list[Cell] = []
         self._moving: list[Cell] = []
         self._occupied = grid_map.obstacles.copy()  # static + moving obstacles
@@ -488,15 +489,37 @@ class GridWorld:
         moving obstacles after this step), ``"action"`` (the action actually
         applied), ``"slipped"`` and ``"steps"``.
         """
+        obs, reward, terminated, truncated, collided = self.step_no_info(action)
+        info = {
+            "cell": self._cell,
+            "collided": collided,
+            "visited": CellPath(self._path, len(self._path)),
+            "moving": tuple(self._moving),
+            "steps": self._steps,
+            "action": self._applied,
+            "slipped": self._slipped,
+        }
+        return obs, reward, terminated, truncated, info
+
+    def step_no_info(self, action: int) -> tuple[np.ndarray, float, bool, bool, bool]:
+        """:meth:`step` without the ``info`` dict: ``(observation, reward, terminated,
+        truncated, collided)``.
+
+        The same move, the same random draws, the same observation; for a
+        training loop that needs nothing else of ``info`` (the cell is
+        :attr:`cell`). :func:`curiousq.agents.train` uses it on a GridWorld
+        whose ``step`` is this class's own.
+        """
         if self._cell is None:
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the episode has ended; call reset()")
         a = self._action(action)
-        slipped = False
+        self._slipped = False
         if self.slip > 0.0 and self.np_random.random() < self.slip:
-            slipped = True
+            self._slipped = True
             a = int(self.np_random.integers(self.n_actions))
+        self._applied = a
         nxt, reward, terminated, collided = self._transition(self._cell, a, self._occupied)
         self._heading = self._headings[a]
         self._cell = nxt
@@ -506,16 +529,7 @@ class GridWorld:
             self._move_obstacles(self.np_random)
         truncated = not terminated and self._steps >= self.max_steps
         self._done = terminated or truncated
-        info = {
-            "cell": nxt,
-            "collided": collided,
-            "visited": CellPath(self._path, len(self._path)),
-            "moving": tuple(self._moving),
-            "steps": self._steps,
-            "action": a,
-            "slipped": slipped,
-        }
-        return self._observe(nxt), reward, terminated, truncated, info
+        return self._observe(nxt), reward, terminated, truncated, collided
 
     def _move_obstacles(self, rng: np.random.Generator) -> None:
         """Each moving obstacle in turn makes one random legal N/E/S/W move."""
