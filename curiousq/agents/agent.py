@@ -179,6 +179,7 @@ class Agent:
         self.bonus = np.zeros(cfg.memory) if cfg.count_bonus is not None else None
         self.last_bonus = 0.0
 
+        self._schedule = cfg.epsilon_schedule()  # made once, called every episode
         self.epsilon = cfg.epsilon_at(0)
         self.env_steps = 0
         self.learn_steps = 0
@@ -196,9 +197,10 @@ class Agent:
     # ------------------------------------------------------------------ acting
     def begin_episode(self, episode: int, episodes: int) -> None:
         """Set :attr:`epsilon` from the schedule for ``episode`` (0-based) of ``episodes``."""
-        self.epsilon = self.config.epsilon_at(episode, episodes)
+        self.epsilon = float(self._schedule(episode, episodes))  # config.epsilon_at's number
 
     def _as_batch(self, obs: object) -> np.ndarray:
+        """``obs`` checked: ``(B, obs_dim)`` of the agent's dtype (one obs: B = 1), finite."""
         x = float_array(obs, "observations", dtype=self.dtype, finite=False)
         if x.ndim == 1:
             x = x[None]
@@ -207,11 +209,17 @@ class Agent:
                 f"observations must have shape ({self.obs_dim},) or (B, {self.obs_dim}), "
                 f"got {np.shape(obs)}"
             )
-        return float_array(x, "observations", dtype=self.dtype)  # finite
+        if not np.isfinite(x).all():  # after the shape, as float_array(finite=True) would
+            raise ValueError("observations must be finite, got NaN or inf")
+        return x
 
     def q_values(self, obs: object) -> np.ndarray:
         """``Q(s, .)`` of the online network, ``(B, n_actions)``, for ``(B, obs_dim)`` or one."""
-        q = self.online.forward(self._as_batch(obs))
+        return self._q_values(self._as_batch(obs))
+
+    def _q_values(self, x: np.ndarray) -> np.ndarray:
+        """:meth:`q_values` of a checked batch (the network's unchecked pass)."""
+        q = self.online._forward(x)
         if not np.isfinite(q).all():
             raise NonFiniteError(
                 f"the Q network returned non-finite values {q[~np.isfinite(q)][:3]}"
@@ -236,7 +244,7 @@ class Agent:
             )
 
         def greedy() -> int:
-            return int(np.argmax(self.q_values(x)[0]))
+            return int(np.argmax(self._q_values(x)[0]))
 
         if not explore:
             return greedy()
@@ -440,12 +448,14 @@ class Agent:
         return loss, td_error, q
 
     def curiosity(self, obs: object, actions: object, next_obs: object) -> np.ndarray | None:
-        """The curiosity reward (eq. 23) of transitions under the current ICM (None without one)."""
+        """The curiosity reward (eq. 23) of transitions under the current ICM (None without one).
+
+        ``obs``, ``next_obs`` of shape ``(B, obs_dim)``, ``actions`` of shape
+        ``(B,)``, checked once, by :meth:`ICM.intrinsic_reward`.
+        """
         if self.icm is None:
             return None
-        return self.icm.intrinsic_reward(
-            self._as_batch(obs), np.asarray(actions, dtype=np.int64), self._as_batch(next_obs)
-        )
+        return self.icm.intrinsic_reward(obs, np.asarray(actions), next_obs)
 
     # ------------------------------------------------------------- checkpoints
     def state_dict(self) -> dict[str, np.ndarray]:

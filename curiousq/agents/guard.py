@@ -68,6 +68,7 @@ class DivergenceGuard:
         self._extrinsic: list[float] = []  # the rewards of the steps not folded in yet
         self._intrinsic: list[float] = []
         self.last_update: tuple[int, int] | None = None  # (episode, step) of the last update
+        self.state = network_state(agent)  # the vectors check_state scans, found once
 
     def see_reward(self, extrinsic: float, intrinsic: float) -> None:
         """Note the rewards ``r_e`` and ``b`` (the count bonus) of one step."""
@@ -86,23 +87,24 @@ class DivergenceGuard:
         """What in the statistics ``out`` of one update is past its limit (None: nothing)."""
         reward_limit = self.factor * self.reward_scale  # type: ignore[operator]
         limit = reward_limit * self.horizon  # of |Q|; its square bounds the losses
-        why = f"divergence_factor {self.factor:g} x reward scale {self.reward_scale:.3g}"
         # The ICM first: a diverged curiosity reward also inflates the TD target.
         curiosity = self.i_scale * abs(out.get("intrinsic", 0.0))
         forward, inverse = out.get("icm_forward", 0.0), out.get("icm_inverse", 0.0)
-        if curiosity > reward_limit or max(forward, inverse) > limit * limit:
+        icm = curiosity > reward_limit or max(forward, inverse) > limit * limit
+        if not icm and abs(out["q_max"]) <= limit and out["td_loss"] <= limit * limit:
+            return None
+        why = f"divergence_factor {self.factor:g} x reward scale {self.reward_scale:.3g}"
+        if icm:
             return (
                 f"the ICM diverged: batch mean curiosity reward i_scale r_i {curiosity:.3g}, "
                 f"ICM losses forward {forward:.3g} and inverse {inverse:.3g}, beyond the limits "
                 f"{reward_limit:.3g} for a reward ({why}) and {limit * limit:.3g} for a loss; "
                 "lower icm_lr (or lr)"
             )
-        if abs(out["q_max"]) > limit or out["td_loss"] > limit * limit:
-            return (
-                f"batch mean max Q {out['q_max']:.3g}, TD loss {out['td_loss']:.3g}, beyond the "
-                f"limit |Q| <= {limit:.3g} ({why} / (1 - gamma)); lower lr or turn on grad_clip"
-            )
-        return None
+        return (
+            f"batch mean max Q {out['q_max']:.3g}, TD loss {out['td_loss']:.3g}, beyond the "
+            f"limit |Q| <= {limit:.3g} ({why} / (1 - gamma)); lower lr or turn on grad_clip"
+        )
 
     def check_update(self, out: dict[str, float], episode: int, step: int) -> None:
         """Scalars of one update against the limits (a few comparisons: nothing per batch)."""
@@ -121,7 +123,7 @@ class DivergenceGuard:
         moment the state could have stopped being finite.
         """
         self.fold_rewards()
-        for name, array in network_state(self.agent):
+        for name, array in self.state:
             if not np.isfinite(array).all():
                 where = f"episode {episode}"
                 if self.last_update is not None:

@@ -235,7 +235,8 @@ class ICM:
         """
         s, a, s2 = self._check(obs, actions, next_obs)
         phi, phi2 = self._both_features(s, s2)
-        return equations.curiosity_reward(phi2, self._predict_next(phi, a), self.eta)
+        # eq. 23 as equations.curiosity_reward computes it, on arrays checked above
+        return self.eta * core.forward_loss(self._predict_next(phi, a), phi2, "none")
 
     def losses(
         self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray
