@@ -29,6 +29,7 @@ from curiousq.agents.log import TrainLog
 from curiousq.agents.protocol import TrainableAgent
 from curiousq.envs import GridWorld
 from curiousq.equations import total_reward
+from curiousq.tabular import TabularAgent
 from curiousq.validate import finite_number, positive_int
 
 
@@ -111,7 +112,8 @@ def train(
         of the Q network or the ICM is not finite. None turns the size checks
         off (the finiteness checks stay).
         A tabular agent reports no update statistics: its table updates refuse
-        to overflow instead. For every agent, an episode whose return stops
+        to overflow instead (so the loop does not show the guard its rewards).
+        For every agent, an episode whose return stops
         being finite (rewards too large to add up) stops training.
     blas_threads : int >= 1 or None, default 1
         Threads of the BLAS library (OpenBLAS, MKL) while training, set with
@@ -184,13 +186,16 @@ def train(
     )
     interrupted = False
     guard = DivergenceGuard(agent, divergence_factor)
+    # a tabular agent reports no update statistics (its tables refuse to overflow
+    # instead): the guard has no update to bound, so the steps need not show it rewards
+    step_guard = None if isinstance(agent, TabularAgent) else guard
     # limits=None leaves the threads as they are
     with threadpool_limits(limits=blas_threads, user_api="blas"):
         try:
             for episode in bar:
                 agent.begin_episode(episode, episodes)
                 obs, _ = env.reset(seed=agent.env_seed if episode == 0 else None)
-                row = _run_episode(agent, env, obs, episode, max_episode_steps, guard)
+                row = _run_episode(agent, env, obs, episode, max_episode_steps, step_guard)
                 guard.check_state(episode)
                 agent.episode = episode + 1
                 row.update(
