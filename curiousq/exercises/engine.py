@@ -320,16 +320,73 @@ def generic_diagnosis(expected: object, got: object) -> str:
     return ""
 
 
-def diagnose(ex: Exercise, case: dict, expected: object, got: object) -> str:
-    """The likely mistake behind ``got`` on ``case``: a named one of ``ex``, else a generic one."""
+def diagnose(
+    ex: Exercise,
+    case: dict,
+    expected: object,
+    got: object,
+    rtol: float | None = None,
+    atol: float | None = None,
+) -> str:
+    """The likely mistake behind ``got`` on ``case``: a named one of ``ex``, else a generic one.
+
+    ``rtol``, ``atol``: the tolerances of the comparison (default the exercise's own).
+    """
+    rtol = ex.rtol if rtol is None else rtol
+    atol = ex.atol if atol is None else atol
     for label, variant in ex.mistakes.items():
         try:
-            wrong = ex.run(variant, case)
+            with np.errstate(all="ignore"):
+                wrong = ex.run(variant, case)
         except Exception:  # a variant that cannot run on this case explains nothing
             continue
-        if not same(expected, wrong, ex.rtol, ex.atol) and same(wrong, got, ex.rtol, ex.atol):
+        if not same(expected, wrong, rtol, atol) and same(wrong, got, rtol, atol):
             return f"likely mistake: {label}"
     return generic_diagnosis(expected, got)
+
+
+@dataclass(frozen=True)
+class Mismatch:
+    """The first case on which an answer and the reference disagree (:func:`first_mismatch`)."""
+
+    label: str
+    """Which case, e.g. ``"edge case 0"`` or ``"random case 3"``."""
+    case: dict
+    expected: Any
+    got: Any
+    diagnosis: str
+    """``"likely mistake: ..."``, a generic diagnosis, or ``""`` when none is known."""
+
+
+def first_mismatch(
+    ex: Exercise,
+    answer: Any,
+    labelled_cases: Sequence[tuple[str, dict]] | None = None,
+    *,
+    n_cases: int = 5,
+    seed: int = 0,
+    rtol: float | None = None,
+    atol: float | None = None,
+) -> Mismatch | None:
+    """Compare ``answer`` with ``ex.reference`` case by case; the first disagreement, or ``None``.
+
+    The structured form of what :func:`check` does for a "write" or "build"
+    exercise's cases (``curiousq.testing`` builds its reports on it): nothing
+    is printed or logged, and exceptions of the answer (``NotImplementedError``
+    too) propagate. ``labelled_cases`` default to ``ex.all_cases(n_cases, seed)``;
+    ``rtol``, ``atol`` to the exercise's own.
+    """
+    rtol = ex.rtol if rtol is None else rtol
+    atol = ex.atol if atol is None else atol
+    if labelled_cases is None:
+        labelled_cases = ex.all_cases(n_cases, seed)
+    for label, case in labelled_cases:
+        expected = ex.run(ex.reference, case)
+        got = ex.run(answer, case)
+        if not same(expected, got, rtol, atol):
+            why = diagnose(ex, case, expected, got, rtol, atol)
+            return Mismatch(label, case, expected, got, why)
+    return None
 
 
 def _check_signature(ex: Exercise, answer: Callable[..., Any], case: dict) -> None:
