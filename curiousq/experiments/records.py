@@ -318,8 +318,9 @@ class RecordLock:
       :func:`lock_timeout`), whatever host or pid it names: its holder is
       dead on another machine or container, or hung.
 
-    ``acquire()`` returns True when this process now holds the lock, False
-    while someone else holds a live one. ``release()`` stops the heartbeat
+    ``acquire()`` returns True when this process now holds the lock (then
+    ``took_over`` says why the stale lock it replaced was stale, if it did),
+    False while someone else holds a live one. ``release()`` stops the heartbeat
     and removes the file if this process holds it. Usable as a context
     manager that raises ``RuntimeError`` when the lock is held elsewhere.
     """
@@ -328,6 +329,7 @@ class RecordLock:
         self.path = Path(str(record_path) + ".lock")
         self.timeout = lock_timeout() if timeout is None else float(timeout)
         self.held = False
+        self.took_over: str | None = None  # why the stale lock it replaced was stale
         self._stop = threading.Event()
         self._beat: threading.Thread | None = None
 
@@ -401,9 +403,13 @@ class RecordLock:
                 pass
             return False
         try:
-            if self.stale():  # still stale now that no one else can take it over
+            reason = self.stale_reason()  # still stale now that no one else can take it over
+            if reason is not None:
                 self.path.unlink(missing_ok=True)
-            return _create_exclusive(self.path, self._content())
+            won = _create_exclusive(self.path, self._content())
+            if won and reason is not None:
+                self.took_over = reason
+            return won
         finally:
             breaker.unlink(missing_ok=True)
 

@@ -361,6 +361,9 @@ def _worker_init(parent: int) -> None:
     that its parent is still ``parent``.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # tqdm's default lock is a multiprocessing semaphore, which a killed worker would leave
+    # registered (a "leaked semaphore" warning at exit); a worker draws no bar to share
+    tqdm.set_lock(threading.RLock())
     if sys.platform.startswith("linux"):
         try:
             import ctypes
@@ -385,10 +388,10 @@ def _terminate(pool: cf.ProcessPoolExecutor) -> None:
     for worker in workers:
         with contextlib.suppress(OSError, ValueError, AttributeError):
             worker.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
     for worker in workers:
         with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
             worker.join(timeout=5)
+    pool.shutdown(wait=True, cancel_futures=True)  # quick now: the manager sees them gone
 
 
 @contextlib.contextmanager
@@ -532,7 +535,7 @@ def run_units(
     unit finishes, under a lock file, so an interrupted run loses only the
     units in flight, and two processes never compute the same record: a unit
     locked by another live process is waited for, with a line every
-    ``notice_every`` seconds (default: 30 s, or half the lock timeout) naming
+    ``notice_every`` seconds (default: 30 s, or a quarter of the lock timeout) naming
     the unit and the holder, and taken over when that lock goes stale
     (:class:`~curiousq.experiments.records.RecordLock`). ``progress`` shows a
     tqdm bar with a line per finished unit; without it, ``echo`` (default:
@@ -559,7 +562,7 @@ def run_units(
     records: dict[str, dict[str, Any]] = {}
     held: dict[str, RecordLock] = {}  # every lock this call holds, released whatever happens
     if notice_every is None:
-        notice_every = min(30.0, lock_timeout() / 2)
+        notice_every = min(30.0, lock_timeout() / 4)
     hashes = {u.name: spec_hash(u.spec()) for u in units}
     bar = tqdm(total=len(units), desc="reproduce", unit="unit", disable=not progress)
 
@@ -655,6 +658,8 @@ def run_units(
                         busy.append((unit, lock))
                         continue
                     held[unit.name] = lock
+                    if lock.took_over:
+                        say(f"taking over {unit.name}: its lock was stale ({lock.took_over})")
                     # another process may have finished it since we looked
                     found = None if fresh else lookup(unit, locked=True)
                     if found is not None:
@@ -684,6 +689,10 @@ def run_units(
             found = None if fresh else lookup(unit, locked=False)
             if found is not None:
                 reuse(unit, found)
+                # a run killed between writing this record and removing its lock left the lock
+                lock = RecordLock(record_path(out_dir, unit))
+                if lock.path.exists() and lock.stale() and lock.acquire():
+                    lock.release()
             else:
                 todo.append(unit)
         waiting = launch(todo)
@@ -695,8 +704,7 @@ def run_units(
                 if found is not None:
                     reuse(unit, found, waited=True)
                     continue
-                reason = lock.stale_reason()
-                if lock.path.exists() and reason is None:
+                if lock.path.exists() and not lock.stale():
                     now = time.monotonic()
                     if now - noticed.get(unit.name, -math.inf) >= notice_every:
                         noticed[unit.name] = now
@@ -708,9 +716,7 @@ def run_units(
                         )
                     still.append((unit, lock))
                     continue
-                if reason is not None:
-                    say(f"taking over {unit.name}: its lock is stale ({reason})")
-                still += launch([unit])
+                still += launch([unit])  # stale or gone: take it (or wait for a new holder)
             waiting = [w for w in still if w[0].name not in records]
             if waiting:
                 time.sleep(poll)
