@@ -37,9 +37,12 @@ def _cmd_maps(args: argparse.Namespace) -> int:
     if not str(args.out).strip():
         raise ValueError("--out is empty (an unset shell variable?); give the folder for the PNGs")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} is a file, not a folder")
-    existing = [out / f"{n}.png" for n in names if (out / f"{n}.png").exists()]
+    try:
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out {out} is a file, not a folder")
+        existing = [out / f"{n}.png" for n in names if (out / f"{n}.png").exists()]
+    except OSError as err:  # e.g. a name too long for the file system
+        raise ValueError(f"--out {out}: cannot use it ({err.strerror or err})") from None
     if existing and not args.force:
         shown = ", ".join(p.name for p in existing[:5]) + (", ..." if len(existing) > 5 else "")
         raise ValueError(

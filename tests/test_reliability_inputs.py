@@ -136,3 +136,91 @@ def test_pso_names_a_cost_function_that_returns_strings():
         pso(lambda x: np.array(["a"] * len(x)), 0.0, 1.0, dim=2, iterations=2, seed=0)
     with pytest.raises(ValueError, match=r"f must return an array of shape \(30,\)"):
         pso(lambda x: None, 0.0, 1.0, dim=2, iterations=2, seed=0)
+
+
+# ------------------------------------------------ hostile calls that used to crash
+def test_random_map_refuses_a_huge_size_before_allocating():
+    from curiousq.envs.generate import MAX_CELLS
+
+    t = time.perf_counter()
+    with pytest.raises(ValueError, match=r"\(20000, 20000\) has 400,000,000 cells, more than"):
+        random_map(20_000, 0.1, 0)
+    assert time.perf_counter() - t < 1.0
+    assert MAX_CELLS == 10**8
+
+
+def test_bfs_path_on_an_integer_grid_follows_its_obstacles():
+    from curiousq.envs import bfs_path
+
+    # the shortest path ignoring the wall goes straight down: it must go round it
+    grid = np.array([[0, 0, 0], [1, 1, 0], [0, 0, 0]])
+    path = bfs_path(grid, (0, 0), (2, 0))
+    assert path == bfs_path(grid.astype(bool), (0, 0), (2, 0))
+    assert path == [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (2, 1), (2, 0)]
+    with pytest.raises(ValueError, match="0/1 integers, got integers from 0 to 2"):
+        bfs_path(grid * 2, (0, 0), (2, 0))
+    with pytest.raises(TypeError, match=r"boolean grid .* got dtype float64"):
+        bfs_path(grid.astype(float), (0, 0), (2, 0))
+    with pytest.raises(ValueError, match="2-D grid"):
+        bfs_path(np.zeros(4, bool), (0, 0), (2, 0))
+    with pytest.raises(ValueError, match=r"start \(5, 0\) is outside the map"):
+        bfs_path(grid, (5, 0), (2, 0))
+
+
+def _tampered_checkpoint(tmp_path, preset, change):
+    """A real checkpoint after a few episodes, with ``change(arrays)`` applied to its arrays."""
+    from curiousq.agents import make_agent, make_env, train
+    from curiousq.agents.checkpoint import save_checkpoint
+
+    env = make_env(preset, "20x20-1")
+    agent = make_agent(preset, env, seed=0)
+    log = train(agent, env, 3, progress=False)
+    path = save_checkpoint(tmp_path / "run.npz", agent, env, log)
+    with np.load(path, allow_pickle=False) as f:
+        arrays = dict(f)
+    change(arrays)
+    np.savez(path, **arrays)
+    fresh_env = make_env(preset, "20x20-1")
+    return path, make_agent(preset, fresh_env, seed=0), fresh_env
+
+
+def _set(key, value):
+    def change(arrays):
+        arrays[key] = arrays[key].copy()
+        arrays[key].flat[0] = value
+
+    return change
+
+
+@pytest.mark.parametrize(
+    ("preset", "key", "value", "message"),
+    [
+        ("improved", "agent.replay.action", -1, r"replay.action holds actions from -1"),
+        ("improved", "agent.replay.action", 4, r"the environment's are 0 .. 3"),
+        ("double_q", "agent.state_visits", -5, "state_visits holds negative counts"),
+        ("improved", "agent.counters", -1, "counters holds negative counts"),
+        ("improved", "log.episode.return", np.nan, "log's episode.return holds NaN"),
+        ("double_q", "log.episode.extrinsic", np.nan, "log's episode.extrinsic holds NaN"),
+        ("improved", "log.episode.length", -3, "log's episode.length holds negative"),
+    ],
+)
+def test_load_checkpoint_refuses_impossible_contents(tmp_path, preset, key, value, message):
+    from curiousq.agents.checkpoint import load_checkpoint
+
+    path, agent, env = _tampered_checkpoint(tmp_path, preset, _set(key, value))
+    before = agent.state_dict()
+    with pytest.raises(ValueError, match=message):
+        load_checkpoint(path, agent, env)
+    after = agent.state_dict()  # all or nothing: the agent is unchanged
+    assert before.keys() == after.keys()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+
+
+def test_load_checkpoint_still_takes_nan_losses_of_episodes_without_updates(tmp_path):
+    from curiousq.agents.checkpoint import load_checkpoint
+
+    path, agent, env = _tampered_checkpoint(
+        tmp_path, "improved", _set("log.episode.td_loss", np.nan)
+    )
+    log = load_checkpoint(path, agent, env)
+    assert len(log) == 3 and np.isnan(log["td_loss"][0])

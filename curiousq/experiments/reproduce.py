@@ -761,8 +761,9 @@ def _check_writable(out_dir: Path) -> list[Path]:
     """Make ``out_dir`` (if needed) and check it can be written; returns the folders it made."""
     import tempfile
 
-    made = [p for p in (out_dir, *out_dir.parents) if not p.exists()][::-1]
+    made: list[Path] = []
     try:
+        made = [p for p in (out_dir, *out_dir.parents) if not p.exists()][::-1]
         out_dir.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=out_dir, prefix=".write-test-"):
             pass
