@@ -77,6 +77,7 @@ plugins:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Course: course.md
   - The paper: paper.md
   - Equation index: equations-index.md
   - Guide:

@@ -1,8 +1,15 @@
-"""Draw the course's dependency graph to ``docs/images/course-graph.png``.
+"""Draw the course's dependency graph to ``docs/images/course-graph.png``; estimate the times.
 
 Run from the repository root::
 
     python docs/make_course_figure.py [--out docs/images/course-graph.png]
+    python docs/make_course_figure.py --times EXECUTION.json
+
+With ``--times`` (a JSON file of each notebook's measured execution seconds in
+quick mode, as ``.ci/installed_notebooks.py --times`` writes it) it prints,
+instead of drawing, the table of the course page's time estimates: the
+notebook's prose and code counted, its exercises counted by kind, and the
+rates of :data:`RATES` applied to them (see :func:`estimate`).
 
 One box per notebook, coloured by difficulty; an arrow from A to B when B
 builds on A (the prerequisites of the course page, ``docs/course.md``, which
@@ -39,7 +46,7 @@ NOTEBOOKS = {
     "08": ("the improved\nagent", "advanced", (5, 1.5)),
     "09": ("A*, Dijkstra,\nany-angle", "intermediate", (1, 4.2)),
     "10": ("PSO, SSA, DBO", "intermediate", (3, 4.2)),
-    "11": ("reproducing\nthe paper", "advanced", (6, 3)),
+    "11": ("reproducing\nthe paper", "intermediate", (6, 3)),
 }
 
 # (before, after): "after" builds on "before"
@@ -130,10 +137,82 @@ def draw(out: Path) -> None:
     print(f"-> {out}")
 
 
+# minutes, (low, high): a student reading carefully and doing every exercise
+RATES = {
+    "prose": (1 / 150, 1 / 100),  # per word of the markdown cells (technical text with maths)
+    "code": (1 / 8, 1 / 4),  # per line of the code cells, read and run
+    "write": (10, 20),  # per "write it" exercise
+    "build": (30, 60),  # per "build it" exercise
+    "bug": (20, 40),  # per "find the bug" exercise
+    "prediction": (5, 10),  # per predict-then-run exercise
+    "open": (15, 30),  # per open question (a paragraph, with an experiment where asked)
+}
+
+
+def estimate(times: dict[str, float]) -> list[dict]:
+    """Each notebook's counts and its time range in hours: RATES applied to the counts.
+
+    The execution time (``times``, seconds in quick mode) is added once: it is
+    the waiting while the cells run.
+    """
+    import json
+    import re
+
+    from curiousq.exercises import EXERCISES
+
+    rows = []
+    for path in sorted((Path(__file__).parent.parent / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        number = path.name[:2]
+        cells = json.loads(path.read_text())["cells"]
+        prose, code = (
+            "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == kind)
+            for kind in ("markdown", "code")
+        )
+        counts = {
+            "prose": len(prose.split()),
+            "code": sum(1 for line in code.splitlines() if line.strip()),
+            "write": 0,
+            "build": 0,
+            "bug": 0,
+            "prediction": code.count("reveal(my_prediction") or code.count("my_prediction = None"),
+            "open": len(re.findall(r"Open question", prose)),
+        }
+        for ex in EXERCISES.values():
+            if ex.notebook == number:
+                counts[ex.kind] += 1
+        low = sum(RATES[k][0] * n for k, n in counts.items())
+        high = sum(RATES[k][1] * n for k, n in counts.items())
+        run = times.get(path.name, 0.0) / 60
+        rows.append(
+            {
+                "notebook": number,
+                **counts,
+                "run_min": run,
+                "hours": ((low + run) / 60, (high + run) / 60),
+            }
+        )
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=OUT)
-    draw(parser.parse_args().out)
+    parser.add_argument("--times", type=Path, help="print the time estimates instead of drawing")
+    args = parser.parse_args()
+    if args.times is None:
+        draw(args.out)
+        return
+    import json
+
+    rows = estimate(json.loads(args.times.read_text()))
+    print("nb  words  code  write build bug pred open  run(min)  hours")
+    for r in rows:
+        lo, hi = r["hours"]
+        print(
+            f"{r['notebook']}  {r['prose']:5d} {r['code']:5d}  {r['write']:4d} {r['build']:5d} "
+            f"{r['bug']:3d} {r['prediction']:4d} {r['open']:4d}  {r['run_min']:7.1f}  "
+            f"{lo:.1f}-{hi:.1f}"
+        )
 
 
 if __name__ == "__main__":
