@@ -289,16 +289,11 @@ class Agent:
             raise TypeError(f"reward must be a real number, got {type(reward).__name__}")
         if not math.isfinite(reward):
             raise NonFiniteError(f"the environment's reward is {reward!r}")
-        slot = self.replay.add(
-            np.asarray(obs, dtype=self.dtype),
-            action,
-            reward,
-            np.asarray(next_obs, dtype=self.dtype),
-            bool(terminated),
-        )
+        o = float_array(obs, "obs", (self.obs_dim,), dtype=self.dtype)
+        o2 = float_array(next_obs, "next_obs", (self.obs_dim,), dtype=self.dtype)
+        slot = self.replay.add_unchecked(o, action, reward, o2, bool(terminated))  # all checked
         if self.counter is not None:  # eq. 18 for the state reached, counting this visit
-            key = np.asarray(next_obs, dtype=self.dtype).tobytes()
-            self.bonus[slot] = self.last_bonus = self.counter.visit(key)
+            self.bonus[slot] = self.last_bonus = self.counter.visit(o2.tobytes())
         self.env_steps += 1
         cfg = self.config
         if len(self.replay) >= cfg.learning_starts and self.env_steps % cfg.train_every == 0:

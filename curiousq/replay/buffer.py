@@ -208,12 +208,23 @@ class ReplayBuffer:
         finite_number(reward, "reward")  # the value stored is reward itself
         if not isinstance(terminated, bool | np.bool_):
             raise TypeError(f"terminated must be a bool, got {terminated!r}")
+        return self.add_unchecked(o, action, reward, o2, terminated)
 
+    def add_unchecked(
+        self, obs: np.ndarray, action: int, reward: float, next_obs: np.ndarray, terminated: bool
+    ) -> int:
+        """:meth:`add` without its checks, for a caller that checked the transition itself.
+
+        ``obs`` and ``next_obs`` must be finite arrays of ``obs_shape``,
+        ``action`` an int ``>= 0``, ``reward`` a finite number and
+        ``terminated`` a bool, as :meth:`curiousq.agents.Agent.observe`
+        checks them. Nothing is checked; same result as :meth:`add`.
+        """
         i = self._pointer
-        self._obs[i] = o
+        self._obs[i] = obs
         self._action[i] = action
         self._reward[i] = reward
-        self._next_obs[i] = o2
+        self._next_obs[i] = next_obs
         self._terminated[i] = terminated
         self._pointer = (i + 1) % self.capacity
         self._size = min(self._size + 1, self.capacity)

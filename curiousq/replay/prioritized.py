@@ -181,8 +181,8 @@ class TreeAdapter:
     Parameters
     ----------
     tree : object
-        With ``update(indices, values)``, a ``total`` attribute or property,
-        and ``find(prefix_sums) -> leaves``.
+        With ``update(indices, values)``, a ``total`` (attribute, property or
+        method) and ``find(prefix_sums) -> leaves``.
     capacity : int
         The buffer's capacity.
     fanout, root_width : int
@@ -210,8 +210,9 @@ class TreeAdapter:
 
     @property
     def total(self) -> float:
-        """The tree's own total."""
-        return float(self.tree.total)
+        """The tree's own total (an attribute, a property or a method of the tree)."""
+        total = self.tree.total
+        return float(total() if callable(total) else total)
 
     @property
     def min(self) -> float:
@@ -374,6 +375,12 @@ class PrioritizedReplay:
         Same arguments and errors as :meth:`ReplayBuffer.add`.
         """
         i = self.buffer.add(obs, action, reward, next_obs, terminated)
+        self.tree.update_unchecked(np.array([i]), np.array([self.max_priority]))
+        return i
+
+    def add_unchecked(self, obs, action, reward, next_obs, terminated) -> int:
+        """:meth:`add` without its checks (see :meth:`ReplayBuffer.add_unchecked`)."""
+        i = self.buffer.add_unchecked(obs, action, reward, next_obs, terminated)
         self.tree.update_unchecked(np.array([i]), np.array([self.max_priority]))
         return i
 

@@ -284,3 +284,24 @@ def test_load_state_dict_rejects_a_mismatch_and_changes_nothing():
 
 def test_module_doctests():
     assert doctest.testmod(buffer_module).failed == 0
+
+
+@pytest.mark.parametrize("prioritized", [False, True])
+def test_add_unchecked_stores_what_add_stores(prioritized):
+    from curiousq.replay import PrioritizedReplay
+
+    def make():
+        if prioritized:
+            return PrioritizedReplay(5, 2, rng=np.random.default_rng(0))
+        return ReplayBuffer(5, 2, rng=np.random.default_rng(0))
+
+    checked, unchecked = make(), make()
+    rng = np.random.default_rng(1)
+    for step in range(8):  # past the capacity: the ring wraps
+        obs, next_obs = rng.normal(size=2), rng.normal(size=2)
+        args = (obs, step % 3, float(rng.normal()), next_obs, step % 4 == 0)
+        assert checked.add(*args) == unchecked.add_unchecked(*args)
+    a, b = checked.state_dict(), unchecked.state_dict()
+    assert sorted(a) == sorted(b)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
