@@ -105,6 +105,9 @@ class GridWorld:
 
     The settings, with ``max_steps`` filled in, are ``env.settings``; each
     field is also an attribute (``env.connectivity``, ``env.rewards``, ...).
+    They are fixed when the world is made (``env.settings`` is frozen; make a
+    new GridWorld to change them): the world remembers how each move it took
+    on the static map ended instead of working it out again.
     :meth:`paper` and :meth:`improved` build the two named set-ups.
 
     Parameters
@@ -184,6 +187,8 @@ class GridWorld:
         self._steps = 0
         self._done = False
         self._applied, self._slipped = 0, False  # the last step's action and slip, for info
+        # (next cell, reward, terminated, collided) of the moves taken so far on the static map
+        self._static_moves: dict[tuple[Cell, int], tuple[Cell, float, bool, bool]] = {}
         self._path: list[Cell] = []
         self._moving: list[Cell] = []
         self._occupied = grid_map.obstacles.copy()  # static + moving obstacles
@@ -520,7 +525,14 @@ class GridWorld:
             self._slipped = True
             a = int(self.np_random.integers(self.n_actions))
         self._applied = a
-        nxt, reward, terminated, collided = self._transition(self._cell, a, self._occupied)
+        if self._moving:  # the occupancy changes as the obstacles move
+            outcome = self._transition(self._cell, a, self._occupied)
+        else:  # on the static map a move from a cell always ends the same way
+            outcome = self._static_moves.get((self._cell, a))
+            if outcome is None:
+                outcome = self._transition(self._cell, a, self._occupied)
+                self._static_moves[self._cell, a] = outcome
+        nxt, reward, terminated, collided = outcome
         self._heading = self._headings[a]
         self._cell = nxt
         self._steps += 1
