@@ -122,11 +122,12 @@ def check_same_numbers(**overrides) -> None:
         raise SystemExit("parameters differ between NumPy and PyTorch")
 
 
-def time_calls(f, n: int) -> float:
-    start = time.perf_counter()
+def time_calls(f, n: int, clock=time.perf_counter) -> float:
+    """Microseconds per call of ``f()`` over ``n`` calls (``clock``: e.g. ``time.process_time``)."""
+    start = clock()
     for _ in range(n):
         f()
-    return (time.perf_counter() - start) / n * 1e6
+    return (clock() - start) / n * 1e6
 
 
 def training_speed(dtype: str, episodes: int, seed: int, **overrides) -> tuple[float, int]:
