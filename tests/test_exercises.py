@@ -38,13 +38,40 @@ def test_a_wrong_answer_fails(name):
         check(name, lambda **kw: perturbed(reference(**kw)))
 
 
-@pytest.mark.parametrize("name", NAMES)
+# a build exercise's stub is a component of its own shape (a class, a subclass of a seam):
+# its notebook's stub is run unfilled by the notebook tests
+@pytest.mark.parametrize("name", sorted(n for n, ex in EXERCISES.items() if ex.kind != "build"))
 def test_a_stub_is_not_done_yet(name, capsys):
     def stub(*args, **kwargs):
         raise NotImplementedError
 
     assert check(name, stub) is False
     assert "not done yet" in capsys.readouterr().out
+
+
+def equal(a, b) -> bool:
+    """Deep equality of two drawn cases: arrays by value, lists and dicts entrywise, objects
+    by their attributes."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(equal(a[k], b[k]) for k in a)
+    if isinstance(a, list | tuple):
+        return type(a) is type(b) and len(a) == len(b) and all(map(equal, a, b))
+    if isinstance(a, np.random.Generator):
+        return isinstance(b, np.random.Generator) and equal(
+            a.bit_generator.state, b.bit_generator.state
+        )
+    if isinstance(a, np.ndarray) or np.isscalar(a):
+        try:
+            return bool(np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True))
+        except TypeError:  # not numbers: no NaN to worry about
+            return bool(np.array_equal(np.asarray(a), np.asarray(b)))
+    if type(a).__eq__ is not object.__eq__:  # the object's own idea of equal
+        return bool(a == b)
+    if hasattr(a, "__dict__"):  # an object's own generator (a space's) is not the case's draw
+        own = {k: v for k, v in vars(a).items() if not isinstance(v, np.random.Generator)}
+        theirs = {k: v for k, v in vars(b).items() if not isinstance(v, np.random.Generator)}
+        return type(a) is type(b) and equal(own, theirs)
+    return a == b
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -54,11 +81,10 @@ def test_cases_are_seeded(name):
         pytest.skip("no random cases")
     a = ex.cases(np.random.default_rng([0, 3]))
     b = ex.cases(np.random.default_rng([0, 3]))
-    assert a.keys() == b.keys()
-    for key in a:
-        assert np.array_equal(np.asarray(a[key]), np.asarray(b[key]))
-    # the signature lists the arguments the student's function receives
-    assert set(a) == {s.strip() for s in ex.signature.split(",")}
+    assert equal(a, b)
+    assert not equal(a, ex.cases(np.random.default_rng([1, 3])))  # the seed matters
+    if ex.kind == "write":  # the signature lists the arguments the student's function receives
+        assert set(a) == {s.strip() for s in ex.signature.split(",")}
 
 
 def test_wrong_shape_fails():
