@@ -106,8 +106,9 @@ class GradeReport:
         for e in self.exercises:
             first = e.message.strip().splitlines()[0] if e.message.strip() else ""
             lines.append(f"  {e.exercise:<{width}}  {e.score}/1  {e.status}: {first}")
-        for err in self.cell_errors:
-            lines.append(f"  cell {err['cell']} raised {err['ename']}: {err['evalue']}")
+        for err in self.cell_errors:  # the first line: --json has the whole message
+            first = (err["evalue"].strip().splitlines() or [""])[0]
+            lines.append(f"  cell {err['cell']} raised {err['ename']}: {first}")
         lines.append(f"total {self.total}/{self.maximum}")
         return "\n".join(lines)
 
