@@ -116,8 +116,22 @@ class GradeReport:
 # ------------------------------------------------------------------ reading the notebook
 
 
+def require_jupyter() -> None:
+    """:class:`NotGradable` unless nbformat and nbclient (the ``notebooks`` extra) are installed."""
+    import importlib.util
+
+    missing = [
+        m for m in ("nbformat", "nbclient", "ipykernel") if importlib.util.find_spec(m) is None
+    ]
+    if missing:
+        raise NotGradable(
+            f"curiousq grade needs {', '.join(missing)}: pip install 'curiousq[notebooks]'"
+        )
+
+
 def read_notebook(path: str | os.PathLike) -> object:
     """The notebook at ``path`` (nbformat 4); :class:`NotGradable` if it is not one."""
+    require_jupyter()
     import nbformat
 
     path = Path(path)

@@ -152,3 +152,15 @@ def test_bad_arguments(tmp_path, solution, capsys):
     path = write_notebook(tmp_path / "untitled.ipynb", "print('hi')")
     code, report = run_grade(capsys, str(path))
     assert code == EXIT_NOT_GRADED and "cannot tell which course notebook" in report["problem"]
+
+
+def test_without_jupyter_it_says_what_to_install(solution, monkeypatch, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "nbclient" else real(name, *a)
+    )
+    code, report = run_grade(capsys, str(solution))
+    assert code == EXIT_NOT_GRADED
+    assert "needs nbclient: pip install 'curiousq[notebooks]'" in report["problem"]
