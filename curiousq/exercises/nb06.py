@@ -147,6 +147,9 @@ class TargetFunctionAgent(Agent):
             )
         return y.astype(reward.dtype, copy=False)
 
+    # Agent.update calls the unchecked twin of td_target on the batch it sampled: the same seam.
+    _td_target = td_target
+
 
 LEARN_MAP = dict(size=6, obstacle_ratio=0.2, seed=0)
 """The 6 x 6 map the outcome trains on (``random_map(6, 0.2, seed=0)``)."""
