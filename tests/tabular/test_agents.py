@@ -15,7 +15,7 @@ from curiousq.agents import (
 )
 from curiousq.agents import make_env as make_preset_env
 from curiousq.envs import GridMap, GridWorld, Rewards, bfs_steps
-from curiousq.equations import double_q_update
+from curiousq.equations import double_q_update, q_learning_update
 from curiousq.explore import UCB, Boltzmann, CountBonus, EpsilonGreedy, LinearSchedule
 from curiousq.tabular import DoubleQLearning, QLearning, value_iteration
 
@@ -150,6 +150,21 @@ def test_resume_from_a_checkpoint_equals_uninterrupted(tmp_path, cls):
     with pytest.raises(ValueError, match="other settings"):
         load_checkpoint(path, other, env)
     assert all(np.array_equal(v, other.state_dict()[k]) for k, v in before.items())
+
+
+@pytest.mark.parametrize("terminated", [False, True])
+def test_q_learning_updates_give_the_bits_of_eq_1(terminated):
+    # the table's update is plain Python: every entry it writes is q_learning_update's
+    agent = QLearning(6, 3, alpha=0.3, gamma=0.9, seed=0)
+    rng = np.random.default_rng(1)
+    agent.table[...] = rng.normal(size=(6, 3))
+    for _ in range(200):
+        s, a, s2, r = int(rng.integers(6)), int(rng.integers(3)), int(rng.integers(6)), rng.normal()
+        before = agent.table.copy()
+        agent.learn(s, a, r, s2, terminated)
+        expected = before.copy()
+        expected[s, a] = q_learning_update(before[s, a], r, before[s2], 0.3, 0.9, terminated)
+        assert np.array_equal(agent.table, expected) and agent.table[s, a] == expected[s, a]
 
 
 def test_double_q_updates_each_table_about_half_the_time(monkeypatch):
