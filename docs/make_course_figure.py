@@ -3,13 +3,14 @@
 Run from the repository root::
 
     python docs/make_course_figure.py [--out docs/images/course-graph.png]
-    python docs/make_course_figure.py --times EXECUTION.json
+    python docs/make_course_figure.py --times [EXECUTION.json]
 
-With ``--times`` (a JSON file of each notebook's measured execution seconds in
-quick mode, as ``.ci/installed_notebooks.py --times`` writes it) it prints,
-instead of drawing, the table of the course page's time estimates: the
-notebook's prose and code counted, its exercises counted by kind, and the
-rates of :data:`RATES` applied to them (see :func:`estimate`).
+With ``--times [FILE]`` (a JSON file of each notebook's measured execution
+seconds in quick mode, as ``.ci/installed_notebooks.py --times`` writes it;
+default ``docs/course-times.json``) it prints, instead of drawing, the time
+estimates (the notebook's prose and code counted, its exercises counted by
+kind, the rates of :data:`RATES` applied to them, see :func:`estimate`) and
+the two tables of the course page that hold them (:func:`course_tables`).
 
 One box per notebook, coloured by difficulty; an arrow from A to B when B
 builds on A (the prerequisites of the course page, ``docs/course.md``, which
@@ -20,6 +21,9 @@ the planning track along the bottom, and both meet in notebook 11.
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import re
 from pathlib import Path
 
 import matplotlib
@@ -32,6 +36,7 @@ from matplotlib.patches import FancyBboxPatch
 from curiousq.files import atomic_write
 
 OUT = Path(__file__).parent / "images" / "course-graph.png"
+NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
 
 # notebook -> (short title, difficulty, (column, row)); rows: 0 = top
 NOTEBOOKS = {
@@ -155,13 +160,10 @@ def estimate(times: dict[str, float]) -> list[dict]:
     The execution time (``times``, seconds in quick mode) is added once: it is
     the waiting while the cells run.
     """
-    import json
-    import re
-
     from curiousq.exercises import EXERCISES
 
     rows = []
-    for path in sorted((Path(__file__).parent.parent / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+    for path in sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb")):
         number = path.name[:2]
         cells = json.loads(path.read_text())["cells"]
         prose, code = (
@@ -194,16 +196,65 @@ def estimate(times: dict[str, float]) -> list[dict]:
     return rows
 
 
+LEVELS = {"introductory": 1, "intermediate": 2, "advanced": 3}
+TIMES = Path(__file__).parent / "course-times.json"
+"""Each notebook's measured execution seconds in quick mode (``.ci/installed_notebooks.py``)."""
+
+
+def half_hours(hours: float, up: bool) -> str:
+    """``hours`` rounded to the half hour (down for a range's low end, up for its high end)."""
+    halves = math.ceil(hours * 2) if up else max(1, math.floor(hours * 2))
+    return f"{halves / 2:g}"
+
+
+def course_tables(times: dict[str, float]) -> tuple[str, str]:
+    """The course page's two tables (Markdown): the notebooks at a glance, the execution times.
+
+    The page must contain both as printed (tests/test_solutions.py checks it).
+    """
+    files = {p.name[:2]: p.name for p in NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb")}
+    builds_on: dict[str, list[str]] = {n: [] for n in NOTEBOOKS}
+    for before, after in EDGES:
+        builds_on[after].append(before)
+    glance = [
+        "| notebook | difficulty | builds on | time (h) | exercises: write / build / bug |",
+        "|---|---|---|---|---|",
+    ]
+    for r in estimate(times):
+        n = r["notebook"]
+        title, level, _ = NOTEBOOKS[n]
+        lo, hi = r["hours"]
+        shown = " ".join(title.split()).replace("*", "\\*")  # A* is not emphasis
+        link = f"[{n} {shown}](notebooks/{files[n]})"
+        glance.append(
+            f"| {link} | {LEVELS[level]} {level} | {', '.join(builds_on[n]) or '—'} | "
+            f"{half_hours(lo, False)}–{half_hours(hi, True)} | "
+            f"{r['write']} / {r['build']} / {r['bug']} |"
+        )
+    runs = ["| notebook | exercises (s) | solution (s) |", "|---|---|---|"]
+    for n in sorted(files):
+        name = files[n]
+        runs.append(
+            f"| {name.removesuffix('.ipynb')} | {times[name]:.0f} | "
+            f"{times['solutions/' + name]:.0f} |"
+        )
+    return "\n".join(glance), "\n".join(runs)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=OUT)
-    parser.add_argument("--times", type=Path, help="print the time estimates instead of drawing")
+    parser.add_argument(
+        "--times",
+        type=Path,
+        nargs="?",
+        const=TIMES,
+        help="print the course page's tables instead of drawing (default file: %(const)s)",
+    )
     args = parser.parse_args()
     if args.times is None:
         draw(args.out)
         return
-    import json
-
     rows = estimate(json.loads(args.times.read_text()))
     print("nb  words  code  write build bug pred open  run(min)  hours")
     for r in rows:
@@ -213,6 +264,8 @@ def main() -> None:
             f"{r['bug']:3d} {r['prediction']:4d} {r['open']:4d}  {r['run_min']:7.1f}  "
             f"{lo:.1f}-{hi:.1f}"
         )
+    for table in course_tables(json.loads(args.times.read_text())):
+        print("\n" + table)
 
 
 if __name__ == "__main__":
