@@ -39,7 +39,8 @@ judges a predict-then-run answer against the scale of the measured value.
 The grade log: when the environment variable ``CURIOUSQ_GRADE_LOG`` names a
 file, every result of :func:`check` is appended to it as one JSON line,
 ``{"exercise", "notebook", "kind", "status", "message"}`` with ``status`` one
-of ``"passed"``, ``"failed"``, ``"not-done"``. ``curiousq grade`` reads it.
+of ``"passed"``, ``"failed"``, ``"not-done"``; every :func:`hint` read adds a
+line with ``status`` ``"hint"``. ``curiousq grade`` reads it.
 """
 
 from __future__ import annotations
@@ -209,7 +210,11 @@ def lookup(name: str) -> Exercise:
 
 
 def log_result(ex: Exercise, status: str, message: str) -> None:
-    """Append one result to the grade log, when ``CURIOUSQ_GRADE_LOG`` names one."""
+    """Append one result to the grade log, when ``CURIOUSQ_GRADE_LOG`` names one.
+
+    ``status``: ``"passed"``, ``"failed"``, ``"not-done"`` (a check), or
+    ``"hint"`` (a hint was read; ``message`` says which rung).
+    """
     path = os.environ.get(GRADE_LOG)
     if not path:
         return
@@ -311,7 +316,7 @@ def generic_diagnosis(expected: object, got: object) -> str:
         ratios = g[big] / e[big]
         k = float(np.median(ratios))
         if np.allclose(ratios, k, rtol=1e-6) and not np.isclose(k, 1.0):
-            nice = next((s for f, s in _NICE_FACTORS.items() if np.isclose(k, f)), f"{k:.4g}")
+            nice = next((s for f, s in _NICE_FACTORS.items() if np.isclose(k, f)), f"{k:.6g}")
             return f"off by the factor {nice}"
     d = g - e
     c = float(np.median(d))
@@ -566,6 +571,7 @@ def hint(name: str, level: int = 1) -> None:
         else "(that was the last hint; the solution is in notebooks/solutions/)"
     )
     print(f"hint {rung}/{n} for {name}: {ex.hints[rung - 1]}\n{more}")
+    log_result(ex, "hint", f"hint {rung} of {n}")  # the grade report says how many were read
 
 
 # ------------------------------------------------------------------ predict, then run
