@@ -10,7 +10,8 @@ calls appends its result to a grade log (the environment variable
 afterwards: each exercise of the notebook (every entry of
 :data:`curiousq.exercises.EXERCISES` whose ``notebook`` matches) scores 1
 when its last check passed and 0 otherwise (failed, not done, never run), with
-the reason.
+the reason, and the number of hints it read (``hint(name, k)``: rung k).
+Hints do not change the score.
 
 Exit status of ``curiousq grade``: 0 when the notebook ran and no cell raised;
 1 when it ran but some cells raised (a failed check raises too); 2 when it
@@ -55,6 +56,7 @@ class ExerciseScore:
     score: int
     status: str  # passed / failed / not-done / not-run
     message: str
+    hints: int = 0  # the highest rung of its hint ladder the student read
 
 
 @dataclass
@@ -105,7 +107,8 @@ class GradeReport:
         width = max([len(e.exercise) for e in self.exercises] + [8])
         for e in self.exercises:
             first = e.message.strip().splitlines()[0] if e.message.strip() else ""
-            lines.append(f"  {e.exercise:<{width}}  {e.score}/1  {e.status}: {first}")
+            read = f" (read {e.hints} hint{'s' if e.hints > 1 else ''})" if e.hints else ""
+            lines.append(f"  {e.exercise:<{width}}  {e.score}/1  {e.status}{read}: {first}")
         for err in self.cell_errors:  # the first line: --json has the whole message
             first = (err["evalue"].strip().splitlines() or [""])[0]
             lines.append(f"  cell {err['cell']} raised {err['ename']}: {first}")
@@ -302,18 +305,26 @@ def _run_child(notebook: Path, summary: Path, log: Path, limit: float) -> str:
     return ""
 
 
-def _last_results(log: Path, names: set[str]) -> dict[str, dict]:
+def _read_log(log: Path, names: set[str]) -> tuple[dict[str, dict], dict[str, int]]:
+    """The last check of each exercise (it counts), and the highest hint rung read of each."""
     results: dict[str, dict] = {}
+    hints: dict[str, int] = {}
     if not log.exists():
-        return results
+        return results, hints
     for line in log.read_text(encoding="utf-8").splitlines():
         try:
             entry = json.loads(line)
         except json.JSONDecodeError:
             continue
-        if isinstance(entry, dict) and entry.get("exercise") in names:
-            results[entry["exercise"]] = entry  # the last check of an exercise counts
-    return results
+        if not isinstance(entry, dict) or entry.get("exercise") not in names:
+            continue
+        name = entry["exercise"]
+        if entry.get("status") == "hint":
+            rung = re.match(r"hint (\d+)", str(entry.get("message", "")))
+            hints[name] = max(hints.get(name, 0), int(rung.group(1)) if rung else 1)
+        elif entry.get("status") in ("passed", "failed", "not-done"):
+            results[name] = entry
+    return results, hints
 
 
 def grade(
@@ -354,7 +365,7 @@ def grade(
         summary, log = Path(tmp) / "summary.json", Path(tmp) / "grades.jsonl"
         problem = _run_child(path, summary, log, timeout)
         ran = json.loads(summary.read_text()) if summary.exists() else {"stopped": "", "cells": []}
-        results = _last_results(log, {ex.name for ex in ours})
+        results, hints = _read_log(log, {ex.name for ex in ours})
     seconds = time.monotonic() - start
     problem = problem or ran["stopped"]
     timed_out = problem.startswith("timeout")
@@ -370,7 +381,10 @@ def grade(
         else:
             status = "not-run"
             message = _why_not_run(ex.name, cells.get(ex.name), by_cell, problem)
-        scores.append(ExerciseScore(ex.name, ex.kind, int(status == "passed"), status, message))
+        score = int(status == "passed")
+        scores.append(
+            ExerciseScore(ex.name, ex.kind, score, status, message, hints.get(ex.name, 0))
+        )
     return GradeReport(
         file=path.name,
         notebook=notebook,

@@ -95,14 +95,19 @@ def write_notebook(path: Path, *sources: str) -> Path:
 def test_cells_that_raise_are_reported_per_exercise(tmp_path, capsys):
     path = write_notebook(
         tmp_path / f"{NUMBER}_mine.ipynb",
-        "from curiousq.exercises import check",
+        "from curiousq.exercises import check, hint",
         "1 / 0",
         f'check("{NAMES[0]}", my_undefined_answer)',
+        f'hint("{NAMES[0]}"); hint("{NAMES[0]}", 2); hint("{NAMES[0]}")',  # read, not scored
     )
+    assert len(EXERCISES[NAMES[0]].hints) >= 2
     code = main(["grade", str(path)])
     out = capsys.readouterr().out
     assert code == EXIT_CELL_ERRORS
-    assert f"{NAMES[0]}" in out and "its check cell (cell 3) raised NameError" in out
+    assert re.search(
+        rf"{NAMES[0]}\s+0/1\s+not-run \(read 2 hints\): its check cell \(cell 3\) raised NameError",
+        out,
+    )
     assert "cell 2 raised ZeroDivisionError" in out
     for name in NAMES[1:]:
         assert re.search(rf"{name}\s+0/1\s+not-run: the notebook has no check", out)

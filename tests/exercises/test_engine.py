@@ -440,7 +440,15 @@ def test_every_result_is_logged(exercises, grade_log):
         check("test_relu", lambda y: y)
     check("test_counter", Counter)
     check("test_mask_bug", exposing_test)
+    hint("test_relu", 2)
     lines = grade_log()
+    assert lines.pop() == {
+        "exercise": "test_relu",
+        "notebook": "03",
+        "kind": "write",
+        "status": "hint",
+        "message": "hint 2 of 3",
+    }
     assert [(d["exercise"], d["status"]) for d in lines] == [
         ("test_relu", "not-done"),
         ("test_relu", "passed"),
