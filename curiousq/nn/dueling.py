@@ -124,17 +124,27 @@ class DuelingHead(Module):
 
     def backward(self, grad_out: np.ndarray) -> np.ndarray:
         """``dL/dh`` from ``G = dL/dQ``; adds the heads' gradients."""
-        return self.streams._backward(self._grad_streams(grad_out))
+        return self._backward(self._check_grad(grad_out))
 
     def backward_params(self, grad_out: np.ndarray) -> None:
+        self._backward_params(self._check_grad(grad_out))
+
+    def _backward(self, grad_out: np.ndarray) -> np.ndarray:
+        return self.streams._backward(self._grad_streams(grad_out))
+
+    def _backward_params(self, grad_out: np.ndarray) -> None:
         self.streams._backward_params(self._grad_streams(grad_out))
 
-    def _grad_streams(self, grad_out: np.ndarray) -> np.ndarray:
-        """``dL/d[V | A]`` from ``G = dL/dQ`` (checked against the last forward)."""
+    def _check_grad(self, grad_out: object) -> np.ndarray:
+        """``grad_out`` checked against the last forward (its Q's shape and dtype)."""
         a = self.last_advantage
         if a is None:
             raise RuntimeError("call forward before backward")
-        check_grad_out(grad_out, a.shape, a.dtype)
+        return check_grad_out(grad_out, a.shape, a.dtype)
+
+    def _grad_streams(self, grad_out: np.ndarray) -> np.ndarray:
+        """``dL/d[V | A]`` from ``G = dL/dQ`` (a gradient of the last forward's shape)."""
+        a = self.last_advantage
         grad_v = grad_out.sum(axis=1)  # dL/dV = S = sum_a G
         grad_a = grad_out.copy()
         if self.aggregation == "mean":
@@ -252,6 +262,17 @@ class DuelingNetwork(Module):
             self.head.backward_params(grad_out)
         else:
             self.trunk._backward_params(self.head.backward(grad_out))
+
+    # The unchecked passes (the module contract), for a caller whose gradient is of the
+    # last forward's Q (the agent's TD step).
+    def _backward(self, grad_out: np.ndarray) -> np.ndarray:
+        return self.trunk._backward(self.head._backward(grad_out))
+
+    def _backward_params(self, grad_out: np.ndarray) -> None:
+        if not self.hidden:
+            self.head._backward_params(grad_out)
+        else:
+            self.trunk._backward_params(self.head._backward(grad_out))
 
     def streams(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(V, A, Q)`` for a batch: shapes ``(B,)``, ``(B, n_actions)``, ``(B, n_actions)``.
