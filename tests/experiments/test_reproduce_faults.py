@@ -9,6 +9,7 @@ variable, a full disk. The lock timeout is shortened through
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -96,6 +97,14 @@ def _children(pid: int) -> list[int]:
             if int(fields[1]) == pid:
                 found.append(int(entry.name))
     return found
+
+
+def _end(pids: list[int]) -> None:
+    """Kill what is left of ``pids`` (children of a run this test started)."""
+    for pid in pids:
+        if _running(pid):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
 
 
 def _running(pid: int) -> bool:
@@ -237,18 +246,20 @@ def test_a_lock_naming_this_pid_does_not_hang_the_run(tmp_path, kind):
 def test_kill_9_of_the_main_process_ends_its_workers(tmp_path):
     out = tmp_path / "out"
     proc = _start(*SLOW, "--jobs", "2", "--no-progress", "--out", str(out))
+    children: list[int] = []
     try:
-        assert _wait_for(lambda: len(_records(out)) >= 1), proc.stderr.read()
+        assert _wait_for(lambda: len(_records(out)) >= 1)
         children = _children(proc.pid)
         assert len(children) >= 2  # the two workers (and the resource tracker)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
         assert _wait_for(lambda: not any(_running(c) for c in children), timeout=10), [
-            c for c in children if _running(c)
+            _cmdline(c) for c in children if _running(c)
         ]
     finally:
         if proc.poll() is None:
             proc.kill()
+        _end(children)  # orphans of a failed test would hold the pipes open
         proc.communicate()
     # the rerun takes the dead run's locks over and finishes
     done = _cli(*SLOW, "--jobs", "2", "--no-progress", "--out", str(out))
@@ -265,6 +276,7 @@ def test_sigint_and_sigterm_end_the_run_with_one_line(tmp_path, sig, code, jobs)
     out = tmp_path / "out"
     # a session of its own: SIGINT goes to the whole group, as Ctrl-C in a terminal does
     proc = _start(*SLOW, "--jobs", jobs, "--no-progress", "--out", str(out), start_new_session=True)
+    children: list[int] = []
     try:
         assert _wait_for(lambda: len(_records(out)) >= 2)
         children = _children(proc.pid)
@@ -277,12 +289,14 @@ def test_sigint_and_sigterm_end_the_run_with_one_line(tmp_path, sig, code, jobs)
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
+        if not _wait_for(lambda: not any(_running(c) for c in children), timeout=10):
+            _end(children)
+            pytest.fail(f"workers left running: {children}")
     assert proc.returncode == code, err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert f"stopped by {signal.Signals(sig).name}" in err and "to resume" in err
     assert "have records in" in err
     assert not list(out.rglob("*.lock")) and not list(out.rglob("*.tmp"))
-    assert _wait_for(lambda: not any(_running(c) for c in children), timeout=10)
     kept = _records(out)
     assert 2 <= len(kept) < 24
     for path in kept:  # every finished record is whole and sound
@@ -440,14 +454,17 @@ def test_a_unit_that_raises_is_named_and_its_lock_released(tmp_path, monkeypatch
 def test_a_killed_worker_is_named_with_the_records_kept(tmp_path):
     out = tmp_path / "out"
     proc = _start(*SLOW, "--jobs", "2", "--no-progress", "--out", str(out))
+    children: list[int] = []
     try:
         assert _wait_for(lambda: len(_records(out)) >= 1)
-        workers = [c for c in _children(proc.pid) if "resource_tracker" not in _cmdline(c)]
+        children = _children(proc.pid)
+        workers = [c for c in children if "resource_tracker" not in _cmdline(c)]
         os.kill(workers[0], signal.SIGKILL)  # as the out-of-memory killer does
         _, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
+            _end(children)
             proc.communicate()
     assert proc.returncode == 1, err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
