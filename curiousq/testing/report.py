@@ -41,10 +41,35 @@ def tolerance(kind: str, dtype: str) -> tuple[float, float]:
 
 def show(value: object) -> str:
     """A short printable form of a case or a result (arrays to 6 significant digits)."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}={show(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(show(v) for v in value) + ("," if len(value) == 1 else "") + ")"
+    if isinstance(value, np.ndarray) and value.size > 24:  # too big to read: its shape
+        return f"<array of shape {value.shape}, {value.dtype}>"
     with np.printoptions(precision=6, suppress=True, threshold=30, edgeitems=3):
-        if isinstance(value, dict):
-            return "{" + ", ".join(f"{k}={show(v)}" for k, v in value.items()) + "}"
         return repr(value)
+
+
+def largest_difference(expected: object, got: object) -> str:
+    """Where two same-shape arrays (or tuples of them) differ most, as text ("" if not arrays)."""
+    if isinstance(expected, tuple) and isinstance(got, tuple) and len(expected) == len(got):
+        parts = [largest_difference(e, g) for e, g in zip(expected, got, strict=True)]
+        return "; ".join(f"entry {i}: {p}" for i, p in enumerate(parts) if p)
+    try:
+        e = np.asarray(expected, dtype=float)
+        g = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        return ""
+    if e.shape != g.shape or e.size == 0:
+        return ""
+    with np.errstate(invalid="ignore"):
+        diff = np.abs(g - e)
+    if not np.any(diff > 0) and not np.any(np.isnan(diff)):
+        return ""
+    where = np.unravel_index(int(np.nanargmax(np.where(np.isnan(diff), np.inf, diff))), e.shape)
+    at = where if e.ndim else ()
+    return f"largest |got - expected| = {float(diff[at]):.3g} at index {tuple(int(i) for i in at)}"
 
 
 @dataclass(frozen=True)
@@ -85,6 +110,9 @@ class SubCheck:
                 lines.append(f"    inputs:   {show(self.case)}")
                 lines.append(f"    expected: {show(self.expected)}")
                 lines.append(f"    got:      {show(self.got)}")
+                worst = largest_difference(self.expected, self.got)
+                if worst:
+                    lines.append(f"    {worst}")
         return "\n".join(lines)
 
 

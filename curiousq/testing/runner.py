@@ -168,8 +168,12 @@ def run_check(
     n_cases: int,
     seed: int,
     kind: str = "value",
+    guard: bool = True,
 ) -> Report:
-    """Run every part of a function check on ``answer``; the :class:`Report`."""
+    """Run every part of a check on ``answer``; the :class:`Report`.
+
+    ``guard=False``: ``answer`` marks its own exceptions (an adapter object).
+    """
     if dtype not in DTYPES:
         return bad_input(check, f"dtype must be one of {DTYPES}, got {dtype!r}")
     if not (isinstance(n_cases, int) and n_cases >= 1):
@@ -180,7 +184,7 @@ def run_check(
         problem = signature_problem(answer, cast(first[0][1], dtype), ex.signature)
         if problem:
             return bad_input(check, problem, dtype)
-    mine = guarded(answer)
+    mine = guarded(answer) if guard else answer
     results = []
     for part in parts:
         if part.prop is not None:
