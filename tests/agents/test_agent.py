@@ -277,3 +277,27 @@ def test_cartpole_from_gymnasium_directly():
     assert len(log) == 5 and agent.env_steps == int(log["length"].sum())
     assert log.eval("return")[0] >= 8  # a greedy episode ran
     env.close()
+
+
+def test_the_public_steps_check_their_states_the_update_does_not_need_to():
+    # update feeds the replay memory's batch (checked when stored) to the networks
+    # unchecked; td_target, td_backward and curiosity, called with a user's arrays, check.
+    env = make_env("improved", GridMap.from_text("S..\n...\n..G\n"))
+    agent = make_agent("improved", env, seed=0)
+    good = np.zeros((2, agent.obs_dim))
+    for bad, error, match in (
+        (np.full((2, agent.obs_dim), np.nan), ValueError, "finite"),
+        (np.zeros((2, agent.obs_dim + 1)), ValueError, "features"),
+        (np.zeros((2, agent.obs_dim), dtype=np.float32), TypeError, "dtype"),
+    ):
+        with pytest.raises(error, match=match):
+            agent.td_target(np.zeros(2), bad, np.zeros(2, dtype=bool))
+        with pytest.raises(error, match=match):
+            agent.td_backward(bad, np.zeros(2, dtype=np.int64), np.zeros(2))
+    with pytest.raises(ValueError, match="next_obs must be finite"):
+        agent.curiosity(good, [0, 1], np.full((2, agent.obs_dim), np.inf))
+    with pytest.raises(TypeError, match="actions must be integers"):
+        agent.curiosity(good, [0.5, 1.0], good)
+    # the same numbers through the checked and the unchecked path
+    y = agent.td_target(np.ones(2), good, np.array([False, True]))
+    np.testing.assert_array_equal(y, agent._td_target(np.ones(2), good, np.array([False, True])))
