@@ -370,7 +370,7 @@ def check_prioritized_replay(make_replay: Any, *, seed: int = 0) -> Report:
     Sub-checks: *equal priorities at the start*, *priorities
     (|delta| + eps)^alpha: frequencies and weights*, *priority updates
     replace the old priorities*. Capacity 16, alpha 0.6, beta 0.4, eps 0.01,
-    9,600 draws per sub-check, chi-square at 0.1 %; weights at
+    9,600 draws per sub-check, chi-square at 0.1 %. Tolerance: weights at
     ``rtol=1e-12, atol=1e-12``. Named mistakes: the sampling-probability
     and importance-weight mistakes of notebook 05 (weights not normalised by
     their max, eps after the power, ...).
