@@ -189,13 +189,28 @@ def train(
     # a tabular agent reports no update statistics (its tables refuse to overflow
     # instead): the guard has no update to bound, so the steps need not show it rewards
     step_guard = None if isinstance(agent, TabularAgent) else guard
+    # A GridWorld steps without building the info dict the loop does not need (unless its
+    # step was replaced: a subclass's or a wrapper's step is always called).
+    lean = (
+        isinstance(env, GridWorld) and type(env).step is GridWorld.step and "step" not in vars(env)
+    )
+    # A tabular agent on such a world of its size gets state indices, float rewards and
+    # bool flags by construction: that is checked once here, not at every step.
+    unchecked = (
+        lean
+        and isinstance(agent, TabularAgent)
+        and env.observation == "index"
+        and (env.n_cells, env.n_actions) == (agent.n_states, agent.n_actions)
+    )
     # limits=None leaves the threads as they are
     with threadpool_limits(limits=blas_threads, user_api="blas"):
         try:
             for episode in bar:
                 agent.begin_episode(episode, episodes)
                 obs, _ = env.reset(seed=agent.env_seed if episode == 0 else None)
-                row = _run_episode(agent, env, obs, episode, max_episode_steps, step_guard)
+                row = _run_episode(
+                    agent, env, obs, episode, max_episode_steps, step_guard, lean, unchecked
+                )
                 guard.check_state(episode)
                 agent.episode = episode + 1
                 row.update(
@@ -245,19 +260,22 @@ def _run_episode(
     episode: int,
     max_steps: int | None,
     guard: DivergenceGuard | None = None,
+    lean: bool = False,
+    unchecked: bool = False,
 ) -> dict[str, Any]:
     """Act, step and observe until the episode ends; the row of the log (without counters).
 
-    A deep agent with an ICM (``agent.icm``) gets the episode's transitions
-    back at the end for the curiosity reward of the log; others need not keep them.
+    ``lean``: step with ``env.step_no_info``; ``unchecked``: a tabular agent's
+    ``act_unchecked`` and ``observe_unchecked`` (see :func:`train`). A deep
+    agent with an ICM (``agent.icm``) gets the episode's transitions back at
+    the end for the curiosity reward of the log; others need not keep them.
     """
     cfg = agent.config
     curious = getattr(agent, "icm", None) is not None
-    # a GridWorld steps without building the info dict the loop does not need (unless
-    # its step was replaced: a subclass's or a wrapper's step is always called)
-    lean = (
-        isinstance(env, GridWorld) and type(env).step is GridWorld.step and "step" not in vars(env)
-    )
+    act, observe = agent.act, agent.observe
+    if unchecked:
+        act, observe = agent.act_unchecked, agent.observe_unchecked  # type: ignore[attr-defined]
+        obs = int(obs)  # the world's numpy.int64 index: a Python int indexes a table faster
     extrinsic, bonus, steps, collisions = 0.0, 0.0, 0, 0
     td, fwd, inv, qmax = [], [], [], []
     states, actions, next_states = [], [], []
@@ -265,13 +283,15 @@ def _run_episode(
     info: dict = {}
     while True:
         try:
-            action = agent.act(obs)
+            action = act(obs)
             if lean:
                 next_obs, reward, terminated, truncated, collided = env.step_no_info(action)
+                if unchecked:
+                    next_obs = int(next_obs)
             else:
                 next_obs, reward, terminated, truncated, info = env.step(action)
                 collided = bool(info.get("collided", False))
-            out = agent.observe(obs, action, reward, next_obs, terminated)
+            out = observe(obs, action, reward, next_obs, terminated)
         except NonFiniteError as err:
             raise NonFiniteError(
                 f"training stopped in episode {episode} at step {steps}: {err}"

@@ -178,6 +178,8 @@ class GridWorld:
             (int(r), int(c)) for r, c in np.argwhere(reachable) if (r, c) != grid_map.goal
         ]
         self._fixed_moving, self._n_random_moving = self._place_moving(settings.moving_obstacles)
+        fixed = set(self._fixed_moving)  # the random starts: not on a fixed moving obstacle
+        self._random_starts = [cell for cell in self._start_cells if cell not in fixed]
 
         self.action_space = Discrete(len(self._moves))
         self.observation_space = self._make_observation_space()
@@ -464,7 +466,7 @@ class GridWorld:
             else:  # draw only when random starts are on, so seeds stay comparable
                 use_random = self.random_start > 0.0 and rng.random() < self.random_start
             if use_random:
-                candidates = [cell for cell in self._start_cells if cell not in fixed]
+                candidates = self._random_starts
                 if not candidates:
                     raise ValueError("no free cell from which the goal is reachable")
                 start = candidates[int(rng.integers(len(candidates)))]

@@ -202,9 +202,10 @@ class TabularAgent:
     ) -> None:
         """The update rule on one transition whose arguments are already checked.
 
-        ``state`` and ``next_state`` are ints in ``[0, n_states)``, ``action``
-        an int in ``[0, n_actions)``, ``reward`` a finite float, ``terminated``
-        a bool (what :meth:`learn` and :meth:`observe` make of their arguments).
+        ``state`` and ``next_state`` are integers (Python or NumPy) in
+        ``[0, n_states)``, ``action`` an int in ``[0, n_actions)``, ``reward``
+        a finite float, ``terminated`` a bool (what :meth:`learn` and
+        :meth:`observe` make of their arguments).
         """
         raise NotImplementedError
 
@@ -279,14 +280,21 @@ class TabularAgent:
 
         The greedy action is the first maximal one (deterministic, no random
         draw), as in :func:`curiousq.agents.greedy_path`. ``state`` must be
-        an integer in ``[0, n_states)`` (see :meth:`state_index`).
+        an integer in ``[0, n_states)`` (see :meth:`state_index`); then
+        :meth:`act_unchecked` chooses.
+        """
+        return self.act_unchecked(self.state_index(state), explore)
 
-        With an :class:`~curiousq.explore.EpsilonGreedy` strategy the choice is
+    def act_unchecked(self, state: int, explore: bool = True) -> int:
+        """:meth:`act` for a state index already checked: an int in ``[0, n_states)``.
+
+        :func:`curiousq.agents.train` calls it when it has checked once that
+        the environment's observations are this table's state indices. With
+        an :class:`~curiousq.explore.EpsilonGreedy` strategy the choice is
         made here, on Python numbers (the draws and the action of
         ``EpsilonGreedy.select``, see :func:`~curiousq.explore.epsilon_greedy`
         and :func:`greedy_action`); other strategies get the NumPy row.
         """
-        state = self.state_index(state)
         if not explore:
             values = self.action_values(state).tolist()
             return values.index(max(values))  # the first maximal one, as np.argmax
@@ -312,17 +320,29 @@ class TabularAgent:
     def observe(
         self, obs: object, action: int, reward: float, next_obs: object, terminated: bool
     ) -> None:
-        """Learn from one transition: the count bonus of ``next_obs``, then :meth:`learn`.
+        """Learn from one transition: the count bonus of ``next_obs``, then the update.
 
         The reward learned from is ``R = e_scale r + i_scale r_i`` (eq. 20),
         with ``r_i`` the bonus of the state reached (0 without one). Also
         counts the visits (:attr:`state_visits`) and the action for the
         strategy (``strategy.update``, UCB's counts). Returns None: no
         statistics, so the divergence guard of ``train`` has nothing to check.
+        The transition is checked first (states and action in range, a finite
+        reward, a bool), then :meth:`observe_unchecked` learns from it.
         """
-        state, action, reward, next_state, terminated = self._check_transition(
-            obs, action, reward, next_obs, terminated
-        )  # before anything changes: a refused transition leaves the agent as it was
+        # checked before anything changes: a refused transition leaves the agent as it was
+        self.observe_unchecked(*self._check_transition(obs, action, reward, next_obs, terminated))
+
+    def observe_unchecked(
+        self, state: int, action: int, reward: float, next_state: int, terminated: bool
+    ) -> None:
+        """:meth:`observe` for a transition already checked (see :meth:`update`).
+
+        :func:`curiousq.agents.train` calls it when it has checked once that
+        the environment's observations are this table's state indices (a
+        :class:`~curiousq.envs.GridWorld` of the table's size, whose rewards
+        are floats and flags bools by construction).
+        """
         if self._first_step:
             self.state_visits[state] += 1
             self._first_step = False

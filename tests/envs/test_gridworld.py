@@ -602,3 +602,42 @@ def test_named_setups_match_the_agents_presets():
     )
     with pytest.raises(TypeError, match="grid_map"):
         GridWorld.paper("20x20-1")
+
+
+# ------------------------------------------------------------ step without info
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"observation": "index"},
+        {"observation": "paper", "sensing": "flags", "slip": 0.3, "random_start": 0.5},
+        {"observation": "coords", "moving_obstacles": 2, "collision": "end"},
+        {"connectivity": 8, "rewards": Rewards(goal=1.0, collision=-0.5, step=-0.1, shaping=0.5)},
+    ],
+    ids=["index", "slip", "moving", "8-shaping"],
+)
+def test_step_no_info_is_step_without_the_info(changes):
+    grid_map = load_map("20x20-1")
+    a, b = GridWorld(grid_map, **changes), GridWorld(grid_map, **changes)
+    rng = np.random.default_rng(0)
+    obs_a, _ = a.reset(seed=3)
+    obs_b, _ = b.reset(seed=3)
+    for _ in range(1500):
+        action = int(rng.integers(a.n_actions))
+        before = a.cell
+        obs_a, r, terminated, truncated, info = a.step(action)
+        obs_b, r_b, terminated_b, truncated_b, collided = b.step_no_info(action)
+        assert np.array_equal(obs_a, obs_b) and type(obs_a) is type(obs_b)
+        assert (r, terminated, truncated, collided) == (
+            r_b,
+            terminated_b,
+            truncated_b,
+            info["collided"],
+        )
+        assert b.cell == info["cell"] and b.moving == info["moving"] and b.steps == info["steps"]
+        if not a.moving and not info["slipped"]:
+            # the remembered outcome of a move on the static map is the model's, bit for bit
+            assert a.transition(before, action) == (info["cell"], r, terminated, collided)
+        if terminated or truncated:
+            a.reset()
+            b.reset()
+    assert a.np_random.bit_generator.state == b.np_random.bit_generator.state  # same draws

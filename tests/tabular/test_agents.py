@@ -393,3 +393,45 @@ def test_the_double_q_preset_is_double_q_learning():
         log["return"],
         agent.config.e_scale * log["extrinsic"] + agent.config.i_scale * log["intrinsic"],
     )
+
+
+class SteppedWorld(GridWorld):
+    """A GridWorld with a step of its own: train steps it and checks every transition."""
+
+    def step(self, action):
+        return super().step(action)
+
+
+@pytest.mark.parametrize("cls", AGENTS)
+def test_checking_the_world_once_gives_the_bits_of_checking_every_step(cls):
+    runs = []
+    for world in (GridWorld, SteppedWorld):
+        env = world(
+            GridMap.from_text(MAP_5X5),
+            observation="index",
+            rewards=Rewards(goal=1.0, collision=-0.25, step=-0.05),
+            random_start=0.5,
+            max_steps=40,
+        )
+        agent = cls.for_env(
+            env, alpha=0.5, strategy=EpsilonGreedy(0.3), bonus=CountBonus("sqrt", 0.1), seed=1
+        )
+        checked, real_observe = [], agent.observe
+
+        def observe(*transition, real_observe=real_observe, checked=checked):
+            checked.append(transition)
+            return real_observe(*transition)
+
+        agent.observe = observe
+        log = train(agent, env, 150, eval_every=25, progress=False)
+        runs.append((log, agent.state_dict(), len(checked)))
+    (fast, state, n_fast), (slow, state_slow, n_slow) = runs
+    # a GridWorld of the table's size is checked once: no transition goes through the
+    # checked observe; a world with another step is checked at every step
+    assert n_fast == 0 and n_slow == slow["length"].sum() > 1000
+    for key in ("return", "extrinsic", "intrinsic", "length", "success", "collisions", "epsilon"):
+        np.testing.assert_array_equal(fast[key], slow[key], err_msg=key)
+    assert fast.paths == slow.paths
+    assert state.keys() == state_slow.keys()
+    for key in state:
+        np.testing.assert_array_equal(state[key], state_slow[key], err_msg=key)
