@@ -253,7 +253,7 @@ EXERCISES: list[Exercise] = [
         "record",
         _record_ratio,
         _record_case,
-        edge_cases=[{"record": _COLLIDES}, {"record": _VALID}],
+        edge_cases=[{"record": _VALID}, {"record": _COLLIDES}],
         mistakes={
             "a colliding path measured by its raw length (it has no valid length: None)": _rr_raw,
             "0 instead of None for a record without a valid path": _rr_zero,
