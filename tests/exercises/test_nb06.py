@@ -145,6 +145,13 @@ def test_target_sync_bug():
     assert check("target_sync_bug", _sync_test)
     with pytest.raises(AssertionError, match="passes on the buggy implementation too"):
         check("target_sync_bug", _equal_only_test)
+    with pytest.raises(AssertionError, match="fails on the correct implementation"):
+        check("target_sync_bug", _never_changes_test)
+
+
+def _never_changes_test(impl):  # wrong the other way: the target must change at a copy
+    agent, before = _sync_run(impl)
+    assert np.array_equal(agent.target.flat_params, before)
 
 
 def test_the_swapped_copy_agent_is_the_agent_until_the_copy():

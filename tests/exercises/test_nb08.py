@@ -88,9 +88,16 @@ def _ratio_test(impl):  # passes on both: the ratios of the buggy weights are ri
     assert np.isclose(w[0] / w[2], (p[0] / p[2]) ** -0.6)
 
 
+def _sums_to_one_test(impl):  # weights are not probabilities
+    w = impl(probabilities=np.array([0.5, 0.1, 0.02]), size=200, beta=0.6)
+    assert np.isclose(w.sum(), 1.0)
+
+
 def test_per_weights_bug():
     assert check("per_weights_bug", _max_test)
     with pytest.raises(AssertionError, match="passes on the buggy implementation too"):
         check("per_weights_bug", _ratio_test)
+    with pytest.raises(AssertionError, match="fails on the correct implementation"):
+        check("per_weights_bug", _sums_to_one_test)
     raw = nb08.buggy_importance_weights(np.array([0.5, 0.1]), 200, 0.6)
     assert np.allclose(raw / raw.max(), importance_weights([0.5, 0.1], 200, 0.6))
