@@ -65,7 +65,9 @@ class TorchSumTree:
         return float(self.nodes[1])
 
     def update(self, indices, values):
-        for i, v in zip(torch.as_tensor(indices).tolist(), torch.as_tensor(values).tolist()):
+        for i, v in zip(
+            torch.as_tensor(indices).tolist(), torch.as_tensor(values).tolist(), strict=True
+        ):
             k = self.size + int(i)
             self.nodes[k] = float(v)
             while k > 1:  # later writes of a repeated index overwrite earlier ones
