@@ -127,6 +127,7 @@ nav:
       - api/files.md
       - api/validate.md
       - api/exercises.md
+      - api/testing.md
       - api/envs.md
       - api/nn.md
       - api/explore.md

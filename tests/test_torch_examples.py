@@ -1,7 +1,8 @@
 """The examples of docs/guide/testing-your-own.md, run as they are printed.
 
 Each ```python block of the page is executed in order, in one namespace (as a
-reader pasting them into one session would). The blocks that use PyTorch are
+reader pasting them into one session would). The first is the testing kit
+(``curiousq.testing``) as a user's test file has it. The blocks that use PyTorch are
 skipped when it is not installed; the others (sum-tree sampling, importance
 weights) need NumPy only and always run.
 """
@@ -36,6 +37,16 @@ def session():
 def test_the_page_has_its_examples():
     assert len(BLOCKS) >= 8
     assert any(not _uses_torch(b) for b in BLOCKS), "some examples must run without PyTorch"
+
+
+def test_the_page_leads_with_the_kit():
+    # the first example is curiousq.testing in a user's test file, and it runs without PyTorch
+    first = BLOCKS[0]
+    assert "from curiousq.testing import assert_double_dqn_target" in first
+    assert "def test_" in first and not _uses_torch(first)
+    assert PAGE.read_text(encoding="utf-8").index("curiousq.testing") < PAGE.read_text(
+        encoding="utf-8"
+    ).index("## By hand")
 
 
 @pytest.mark.parametrize("number", range(len(BLOCKS)))
