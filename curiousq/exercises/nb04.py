@@ -36,16 +36,23 @@ def _naive_softmax(mu, tau):
         return e / e.sum(axis=-1, keepdims=True)
 
 
+def _times_tau(mu, tau):
+    e = np.exp((mu - mu.max(axis=-1, keepdims=True)) * tau)
+    return e / e.sum(axis=-1, keepdims=True)
+
+
+def _over_batch(mu, tau):
+    with np.errstate(invalid="ignore"):  # a column of underflows: 0 / 0
+        e = np.exp((mu - mu.max()) / tau)
+        return e / e.sum(axis=0)
+
+
 BOLTZMANN_MISTAKES = {
     "exp(mu / tau) without subtracting the max first (it overflows for large mu / tau)": (
         _naive_softmax
     ),
-    "mu * tau instead of mu / tau (a small temperature must be greedy)": lambda mu, tau: (
-        _naive_softmax(mu * tau * tau, tau)
-    ),
-    "normalised over the batch (axis 0) instead of over the actions": lambda mu, tau: (
-        np.exp((mu - mu.max()) / tau) / np.exp((mu - mu.max()) / tau).sum(axis=0)
-    ),
+    "mu * tau instead of mu / tau (a small temperature must be greedy)": _times_tau,
+    "normalised over the batch (axis 0) instead of over the actions": _over_batch,
 }
 
 BOLTZMANN_EDGES = [
