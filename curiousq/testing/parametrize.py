@@ -59,6 +59,9 @@ class SubCheckTest:
 def parametrize_with_checks(answers: Mapping[str, Any]) -> Any:
     """A ``pytest.mark.parametrize`` over every sub-check of the checks named in ``answers``.
 
+    The decorated test takes one argument, ``check``: calling it runs that
+    sub-check (each appears as its own test, ``check_name[sub-check]``).
+
     Parameters
     ----------
     answers : dict
@@ -66,9 +69,6 @@ def parametrize_with_checks(answers: Mapping[str, Any]) -> Any:
         ``"double_dqn_target"``) -> your implementation, or ->
         ``(implementation, keyword arguments of the check)``, e.g.
         ``{"improved_step": (my_step, {"copy_in": ..., "copy_out": ...})}``.
-
-    The decorated test takes one argument, ``check``: calling it runs that
-    sub-check (each appears as its own test, ``check_name[sub-check]``).
     """
     import pytest
 
