@@ -173,6 +173,9 @@ def training_costs(preset: str, map_name: str, episodes: int, seed: int) -> dict
         "steps_per_episode": steps / episodes,
         "update_us": 1e6 * spent["update"] / max(updates, 1),
         "glue_us": 1e6 * (inside - spent["update"]) / steps,
+        "act_us": 1e6 * spent["act"] / steps,
+        "env_us": 1e6 * spent["step"] / steps,
+        "store_us": 1e6 * (spent["observe"] - spent["update"]) / steps,
         "episode_us": 1e6 * (total - inside) / episodes,
         "rest_us": 1e6 * (total - inside) / steps,  # the same, per step
         "step_us": 1e6 * total / steps,
@@ -258,6 +261,7 @@ def _print_training(args: argparse.Namespace) -> None:
         f"\n{'train, per preset':<20}{'steps/ep':>9}{'update us':>11}{'glue us/step':>14}"
         f"{'rest us/episode':>16}{'= us/step':>10}{'all us/step':>12}"
     )
+    glue = []
     for preset, episodes in (("improved", max(args.episodes // 30, 5)), ("paper", args.episodes)):
         c = median_costs(
             [training_costs(preset, args.map, episodes, seed) for seed in range(args.repeats)]
@@ -267,6 +271,11 @@ def _print_training(args: argparse.Namespace) -> None:
             f"{c['glue_us']:>14.1f}{c['episode_us']:>16.1f}{c['rest_us']:>10.1f}"
             f"{c['step_us']:>12.1f}"
         )
+        glue.append(
+            f"{preset}: act {c['act_us']:.1f}, env.step {c['env_us']:.1f}, "
+            f"observe without the update {c['store_us']:.1f} us per step"
+        )
+    print("the glue: " + "; ".join(glue))
 
 
 def _tabular_unit(budget: str, map_name: str) -> Unit:
