@@ -133,3 +133,24 @@ def test_reveal(capsys):
     assert reveal([0, 0, 0.5, 0.5], np.array([0.0, 0.001, 0.499, 0.5])) is True
     assert reveal([1, 0], np.array([0.5, 0.5, 0.0])) is False
     assert reveal(True, np.bool_(True)) is True
+
+
+# every typical wrong answer an exercise names is rejected, and named in the message
+MISTAKES = [(n, label) for n, ex in EXERCISES.items() if ex.kind != "bug" for label in ex.mistakes]
+
+
+@pytest.mark.parametrize(("name", "label"), MISTAKES)
+def test_every_named_mistake_is_rejected_with_its_diagnosis(name, label):
+    with pytest.raises(AssertionError) as err:
+        check(name, EXERCISES[name].mistakes[label])
+    assert label in str(err.value)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_exercise_has_a_hint_ladder_and_two_mistakes(name):
+    ex = EXERCISES[name]
+    assert 2 <= len(ex.hints) <= 3
+    assert all(isinstance(h, str) and h.strip() for h in ex.hints)
+    assert len(set(ex.hints)) == len(ex.hints)
+    if ex.kind != "bug":  # a bug exercise's wrong variant is its buggy implementation
+        assert len(ex.mistakes) >= 2
