@@ -70,7 +70,8 @@ def _same_batch(batch, w):
 
 
 def _live(batch, w):
-    return batch._replace(terminated=np.zeros_like(batch.terminated)), w
+    live = np.zeros_like(batch.terminated)
+    return type(batch)(batch.obs, batch.action, batch.reward, batch.next_obs, live), w
 
 
 def _unweighted(batch, w):
