@@ -124,7 +124,7 @@ SLOW = ("--methods", "pso", "--only", "table2", "--maps", "20x20-1", "--seeds", 
 
 
 def test_a_lock_is_written_whole_and_its_heartbeat_is_refreshed(tmp_path):
-    lock = RecordLock(tmp_path / "x.json", timeout=0.4)
+    lock = RecordLock(tmp_path / "x.json", timeout=1.0)
     assert lock.acquire()
     try:
         held_by = json.loads(lock.path.read_text())
@@ -135,7 +135,7 @@ def test_a_lock_is_written_whole_and_its_heartbeat_is_refreshed(tmp_path):
         first = lock.path.stat().st_mtime
         assert _wait_for(lambda: lock.path.stat().st_mtime > first, timeout=5)
         assert not lock.stale()
-        time.sleep(0.6)  # longer than the timeout: the heartbeat keeps it live
+        time.sleep(1.5)  # longer than the timeout: the heartbeat keeps it live
         assert not lock.stale()
     finally:
         lock.release()
