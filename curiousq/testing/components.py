@@ -20,7 +20,7 @@ import numpy as np
 from curiousq import nn
 from curiousq.exercises.engine import same
 from curiousq.testing.functions import register_check
-from curiousq.testing.report import DTYPES, Report, SubCheck, bad_input
+from curiousq.testing.report import DTYPES, Report, SubCheck, bad_input, tolerance
 from curiousq.testing.runner import (
     AnswerRaised,
     Part,
@@ -546,12 +546,19 @@ def check_dueling_network(
         Part("forward: a batch of states", fixed({"params": params, "x": x})),
         Part("forward: one state", fixed({"params": params, "x": x[:1].copy()})),
     ]
+    g_rtol, g_atol = tolerance("gradient", dtype)
+    said = f"every parameter's gradient agrees (rtol={g_rtol:g}, atol={g_atol:g})"
     backward_parts = [
         Part(
             "backward: parameter gradients",
             fixed({"params": params, "x": x, "grad_q": rng.normal(size=(64, n_actions))}),
+            message=said,
         ),
-        Part("backward: a TD-loss gradient", fixed({"params": params, "x": x, "grad_q": g_td})),
+        Part(
+            "backward: a TD-loss gradient",
+            fixed({"params": params, "x": x, "grad_q": g_td}),
+            message=said,
+        ),
     ]
     mine = _GuardedNetwork(network)
     first = run_check("dueling_network", ex, forward_parts, mine, dtype, 1, seed, guard=False)

@@ -284,6 +284,44 @@ def _grad_at(v, a, grad_q, k):
     return s, da
 
 
+MEAN_MUTANTS = [
+    ("dueling_aggregation", agg_max, "advantage max where the mean was asked"),
+    ("dueling_aggregation", lambda v, a: v[:, None] + a, "without subtracting the mean"),
+    ("dueling_gradient", grad_max, "the max's gradient where the mean was asked"),
+    ("dueling_gradient", lambda v, a, grad_q: (grad_q.sum(1), grad_q.copy()), "no gradient"),
+]
+
+
+def grad_mean(v, a, grad_q):
+    s = grad_q.sum(axis=1)
+    return s, grad_q - s[:, None] / a.shape[1]
+
+
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_the_mean_aggregation_and_its_gradient_pass(dtype):
+    assert testing.check_dueling_aggregation(agg_mean, how="mean", dtype=dtype).passed
+    assert testing.check_dueling_gradient(grad_mean, how="mean", dtype=dtype).passed
+
+
+@pytest.mark.parametrize(("name", "mutant", "diagnosis"), MEAN_MUTANTS)
+def test_mean_mutants_fail_with_their_diagnosis(name, mutant, diagnosis):
+    report = testing.CHECKS[name](mutant, how="mean")
+    assert not report.passed
+    assert diagnosis in report.diagnosis, str(report)
+
+
+def test_the_other_reading_of_ucb_and_another_schedule_can_be_checked():
+    def literal(t, counts):
+        return np.sqrt(np.log(t) / (2.0 * counts + 1.0))
+
+    assert testing.check_ucb_uncertainty(literal, plus_one="denominator").passed
+    report = testing.check_ucb_uncertainty(ucb, plus_one="denominator")
+    assert "the +1 on the count" in report.diagnosis
+    linear = LinearSchedule(1.0, 0.05, 0.5)
+    assert testing.check_epsilon_schedule(linear, reference=linear).passed
+    assert not testing.check_epsilon_schedule(schedule, reference=linear).passed
+
+
 def test_every_function_check_has_mutants():
     function_checks = set(CORRECT)
     assert function_checks <= set(testing.CHECKS)

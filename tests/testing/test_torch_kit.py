@@ -159,6 +159,15 @@ def test_the_torch_dueling_module_passes(dtype):
     assert report.passed, str(report)
 
 
+def test_a_torch_module_of_the_wrong_shape_gets_a_clear_report():
+    module = Dueling((3, 64, 32), 5).double()  # five actions where curiousq has four
+    report = testing.check_dueling_network(TorchNetwork(module, dueling_copy_in, dueling_copy_out))
+    assert not report.passed
+    message = report.first_failure.message
+    assert "in copy_in; curiousq's parameters are" in message
+    assert "'head.streams.W': (32, 5)" in message
+
+
 def test_the_torch_module_with_the_mean_head_is_named():
     network = TorchNetwork(_module("mean"), dueling_copy_in, dueling_copy_out)
     report = testing.check_dueling_network(network)
