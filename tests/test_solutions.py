@@ -10,6 +10,8 @@ stop checking anything.
 from __future__ import annotations
 
 import ast
+import json
+import re
 from pathlib import Path
 
 import nbformat
@@ -124,3 +126,50 @@ def test_stored_without_outputs(number):
         for cell in nb.cells:
             if cell.cell_type == "code":
                 assert cell.outputs == [] and cell.execution_count is None
+
+
+# ------------------------------------------------------------------ the course page
+
+ROOT = NOTEBOOKS.parent
+COURSE = ROOT / "docs" / "course.md"
+
+
+def course_figure_module():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "course_figure", ROOT / "docs" / "make_course_figure.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_course_page_and_the_readme_list_every_notebook():
+    course, readme = COURSE.read_text(), (NOTEBOOKS / "README.md").read_text()
+    for path in sorted(NOTEBOOKS.glob("[0-9][0-9]_*.ipynb")):
+        assert f"`{path.name}`" in readme, path.name
+        assert f"(notebooks/{path.name})" in course, path.name
+        assert f"### {path.name[:2]} · " in course, path.name
+
+
+def test_the_course_tables_are_the_ones_computed_from_the_notebooks():
+    # exercise counts from EXERCISES, the prerequisites from the figure's edges, the times
+    # from the measured execution times (docs/course-times.json): regenerate them with
+    # `python docs/make_course_figure.py --times` when a notebook changes
+    module = course_figure_module()
+    glance, runs = module.course_tables(json.loads(module.TIMES.read_text()))
+    course = COURSE.read_text()
+    assert glance in course
+    assert runs in course
+    assert set(module.NOTEBOOKS) == {p.name[:2] for p in NOTEBOOKS.glob("[0-9][0-9]_*.ipynb")}
+
+
+@pytest.mark.parametrize("number", NUMBERS)
+def test_every_open_question_has_a_rubric(number):
+    markdown = "\n".join(sources(notebook(number), "markdown"))
+    asked = re.findall(r"\*\*Exercise (\d+)\.\*\*\s*Open question", markdown)
+    assert asked, f"notebook {number} has no open question"
+    course = COURSE.read_text()
+    for k in asked:
+        assert f"**{number}, Exercise {k}**" in course, f"no rubric for {number} Exercise {k}"
