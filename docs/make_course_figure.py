@@ -4,13 +4,17 @@ Run from the repository root::
 
     python docs/make_course_figure.py [--out docs/images/course-graph.png]
     python docs/make_course_figure.py --times [EXECUTION.json]
+    python docs/make_course_figure.py --update-page [--times EXECUTION.json]
 
 With ``--times [FILE]`` (a JSON file of each notebook's measured execution
 seconds in quick mode, as ``.ci/installed_notebooks.py --times`` writes it;
 default ``docs/course-times.json``) it prints, instead of drawing, the time
 estimates (the notebook's prose and code counted, its exercises counted by
 kind, the rates of :data:`RATES` applied to them, see :func:`estimate`) and
-the two tables of the course page that hold them (:func:`course_tables`).
+the two tables of the course page that hold them (:func:`course_tables`);
+``--update-page`` writes those tables into ``docs/course.md`` (run it when an
+exercise is added or a notebook changes; tests/test_solutions.py checks the
+page holds them).
 
 One box per notebook, coloured by difficulty; an arrow from A to B when B
 builds on A (the prerequisites of the course page, ``docs/course.md``, which
@@ -241,6 +245,24 @@ def course_tables(times: dict[str, float]) -> tuple[str, str]:
     return "\n".join(glance), "\n".join(runs)
 
 
+COURSE_PAGE = Path(__file__).parent / "course.md"
+
+
+def update_page(times: dict[str, float], page: Path = COURSE_PAGE) -> None:
+    """Replace the course page's two tables by the ones :func:`course_tables` computes."""
+    from curiousq.files import atomic_write
+
+    text = page.read_text(encoding="utf-8")
+    for table in course_tables(times):
+        header = table.split("\n", 1)[0]
+        start = text.index(header)
+        end = text.find("\n\n", start)
+        text = text[:start] + table + (text[end:] if end != -1 else "\n")
+    with atomic_write(page, "w", encoding="utf-8") as out:
+        out.write(text)
+    print(f"-> {page}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=OUT)
@@ -251,7 +273,15 @@ def main() -> None:
         const=TIMES,
         help="print the course page's tables instead of drawing (default file: %(const)s)",
     )
+    parser.add_argument(
+        "--update-page",
+        action="store_true",
+        help="write the tables into docs/course.md (with --times' file, default the stored one)",
+    )
     args = parser.parse_args()
+    if args.update_page:
+        update_page(json.loads((args.times or TIMES).read_text()))
+        return
     if args.times is None:
         draw(args.out)
         return
