@@ -649,7 +649,13 @@ def write_report(
         f"{run_info['platform']}",
         f"- Units: {run_info['units']} ({run_info['computed']} computed in this invocation, "
         f"{run_info['reused']} reused from earlier ones, {run_info.get('missing', 0)} not run "
-        f"yet); jobs: {run_info['jobs']}",
+        f"yet"
+        + (
+            f"; {run_info['rejected']} record(s) failed their check, named in the run's output"
+            if run_info.get("rejected")
+            else ""
+        )
+        + f"); jobs: {run_info['jobs']}",
         f"- Wall time of this invocation: {run_info['wall_time']:.0f} s"
         + (" (--report-only: nothing computed)" if run_info.get("report_only") else "")
         + f"; sum of the units' own wall times: {run_info['unit_time']:.0f} s",

@@ -351,7 +351,8 @@ def test_a_record_with_a_missing_field_is_named_by_report_only(tmp_path, missing
     line = next(x for x in done.stdout.splitlines() if "rejected" in x)
     assert ASTAR.name in line and f"the field {missing!r} is missing" in line
     assert path.exists()  # --report-only changes no record
-    assert "1 not run" in (out / "report.md").read_text()
+    text = (out / "report.md").read_text()
+    assert "1 not run yet; 1 record(s) failed their check, named in the run's output" in text
     # and a run recomputes it, keeping the bad one aside
     done = _cli(*args, "--no-progress", "--out", str(out))
     assert done.returncode == 0 and "kept as" in done.stdout
