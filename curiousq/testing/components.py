@@ -571,11 +571,21 @@ def check_dueling_network(
     second = run_check(
         "dueling_network", ex, backward_parts, mine, dtype, 1, seed, "gradient", guard=False
     )
-    return Report(
-        "dueling_network",
-        (*first.subchecks, *second.subchecks),
-        dtype,
-        first.tolerance,
+    named = tuple(_named_gradients(sub, params) for sub in second.subchecks)
+    return Report("dueling_network", (*first.subchecks, *named), dtype, first.tolerance)
+
+
+def _named_gradients(sub: SubCheck, params: Mapping[str, np.ndarray]) -> SubCheck:
+    """A failed backward sub-check with its gradients shown by parameter name."""
+    if sub.passed or not isinstance(sub.expected, tuple) or not isinstance(sub.got, tuple):
+        return sub
+    names = list(params)
+    if len(sub.expected) != len(names) or len(sub.got) != len(names):
+        return sub
+    return dataclasses.replace(
+        sub,
+        expected=dict(zip(names, sub.expected, strict=True)),
+        got=dict(zip(names, sub.got, strict=True)),
     )
 
 

@@ -10,7 +10,7 @@ raises ``AssertionError`` with that text (the ``assert_*`` forms call it).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,6 +53,9 @@ def show(value: object) -> str:
 
 def largest_difference(expected: object, got: object) -> str:
     """Where two same-shape arrays (or tuples of them) differ most, as text ("" if not arrays)."""
+    if isinstance(expected, Mapping) and isinstance(got, Mapping):
+        parts = [(k, largest_difference(expected[k], got[k])) for k in expected if k in got]
+        return "; ".join(f"{k}: {p}" for k, p in parts if p)
     if isinstance(expected, tuple) and isinstance(got, tuple) and len(expected) == len(got):
         parts = [largest_difference(e, g) for e, g in zip(expected, got, strict=True)]
         return "; ".join(f"entry {i}: {p}" for i, p in enumerate(parts) if p)

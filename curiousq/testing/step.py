@@ -319,6 +319,10 @@ def check_improved_step(
             elif not same(expected, mine, rtol, atol):
                 copied = (k + 1) % target_replace_iter == 0
                 note = " (a target copy was due)" if key == "target" and copied else ""
+                why = diagnose(key, k, mine)
+                if key != "td":  # shown by parameter name
+                    expected = dict(zip(templates[key], expected, strict=True))
+                    mine = dict(zip(templates[key], mine, strict=True))
                 results[sub] = SubCheck(
                     sub,
                     False,
@@ -326,7 +330,7 @@ def check_improved_step(
                     {"update": k + 1, "batch": given},
                     expected,
                     mine,
-                    diagnose(key, k, mine),
+                    why,
                 )
     for sub in pending.values():
         results.setdefault(
