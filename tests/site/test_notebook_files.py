@@ -151,3 +151,20 @@ def test_an_empty_folder_name_is_refused(tmp_path, monkeypatch, capsys):
             main(["notebooks", empty])
         assert stop.value.code == 2 and "folder name is empty" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []  # nothing written into the current folder
+
+
+def test_the_wheel_ships_every_stored_figure_notebook_11_shows():
+    import json
+    import re
+
+    cells = json.loads((ROOT / "notebooks" / "11_reproducing_the_paper.ipynb").read_text())["cells"]
+    shown = {
+        name
+        for cell in cells
+        if cell["cell_type"] == "code" and '"figures"' in "".join(cell["source"])
+        for name in re.findall(r"[\w-]+\.png", "".join(cell["source"]))
+    }
+    assert shown
+    setup = (ROOT / "setup.py").read_text()
+    for name in shown:  # setup.py's RESULTS, which a wheel ships
+        assert f'"reproduce/figures/{name}"' in setup, name
