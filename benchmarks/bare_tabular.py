@@ -246,7 +246,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--all", action="store_true", help="rebuild all 12 committed records")
     parser.add_argument("--time-map", default="20x20-1", help="map of the timing (default 20x20-1)")
     parser.add_argument(
-        "--time-episodes", type=int, default=300, help="episodes of the timing (default 300)"
+        "--time-episodes",
+        type=int,
+        default=300,
+        help="episodes of the timing (default 300; 0: the record's full budget)",
     )
     parser.add_argument("--repeats", type=int, default=3, help="timing repeats (median)")
     args = parser.parse_args(argv)
@@ -270,13 +273,16 @@ def main(argv: list[str] | None = None) -> int:
 
     # the same run: the bare loop and the library on one (short) unit, medians of repeats
     record = _committed(args.time_map)
-    settings = {**record["settings"], "episodes": args.time_episodes}
-    settings.pop("stop_after_optimal", None)
+    settings = dict(record["settings"])
+    if args.time_episodes:
+        settings["episodes"] = args.time_episodes
+        settings.pop("stop_after_optimal", None)
     unit = Unit("static", args.time_map, "double_q", record["seed"], settings)
     bare, library = zip(*(time_per_step(unit) for _ in range(args.repeats)), strict=True)
     b, lib = statistics.median(bare), statistics.median(library)
+    budget = f"{args.time_episodes} episodes" if args.time_episodes else "the full budget"
     print(
-        f"timing on {args.time_map}, {args.time_episodes} episodes, median of {args.repeats}: "
+        f"timing on {args.time_map}, {budget}, median of {args.repeats}: "
         f"bare {b:.2f} us/step, library {lib:.2f} us/step, ratio {lib / b:.2f}"
     )
     return 1 if failed else 0

@@ -248,14 +248,16 @@ class TabularAgent:
     VALUE_LIMIT = float(np.finfo(np.float64).max)
     """Largest |table entry| allowed (DoubleQLearning: half, so that Q_A + Q_B stays finite)."""
 
-    def _checked_value(self, value: float, state: int, action: int) -> float:
-        """An updated table entry, refused if it overflowed (huge rewards or initial values)."""
-        if not abs(value) <= self.VALUE_LIMIT:  # also False for NaN
-            raise ValueError(
-                f"the update of Q({state}, {action}) gives {value}: the rewards or the table "
-                "values are too large to be added up in float64"
-            )
-        return value
+    def _overflow(self, value: float, state: int, action: int) -> ValueError:
+        """The error of an update whose new value overflowed (huge rewards or initial values).
+
+        The updates refuse a value beyond :attr:`VALUE_LIMIT` (``not abs(new) <=
+        VALUE_LIMIT``, which is also true for NaN) and leave the table as it was.
+        """
+        return ValueError(
+            f"the update of Q({state}, {action}) gives {value}: the rewards or the table "
+            "values are too large to be added up in float64"
+        )
 
     # -- acting --------------------------------------------------------------
     def state_index(self, observation: object) -> int:

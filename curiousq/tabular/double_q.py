@@ -118,4 +118,6 @@ class DoubleQLearning(TabularAgent):
         target = reward + self.gamma * evaluated
         old = float(first[state, action])
         new = old + self.alpha * (target - old)
-        first[state, action] = self._checked_value(new, state, action)
+        if not abs(new) <= self.VALUE_LIMIT:  # overflowed (also true for NaN)
+            raise self._overflow(new, state, action)
+        first[state, action] = new

@@ -65,4 +65,6 @@ class QLearning(TabularAgent):
         target = reward + self.gamma * best_next
         old = float(self.table[state, action])
         new = old + self.alpha * (target - old)
-        self.table[state, action] = self._checked_value(new, state, action)
+        if not abs(new) <= self.VALUE_LIMIT:  # overflowed (also true for NaN)
+            raise self._overflow(new, state, action)
+        self.table[state, action] = new
