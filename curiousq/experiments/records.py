@@ -330,6 +330,7 @@ class RecordLock:
         self.timeout = lock_timeout() if timeout is None else float(timeout)
         self.held = False
         self.took_over: str | None = None  # why the stale lock it replaced was stale
+        self._mine = ""  # the text of the lock file this object wrote
         self._stop = threading.Event()
         self._beat: threading.Thread | None = None
 
@@ -383,7 +384,8 @@ class RecordLock:
 
     def acquire(self) -> bool:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        if not _create_exclusive(self.path, self._content()):
+        self._mine = self._content()
+        if not _create_exclusive(self.path, self._mine):
             if not self.stale() or not self._take_over():
                 return False
         self.held = True
@@ -406,27 +408,38 @@ class RecordLock:
             reason = self.stale_reason()  # still stale now that no one else can take it over
             if reason is not None:
                 self.path.unlink(missing_ok=True)
-            won = _create_exclusive(self.path, self._content())
+            won = _create_exclusive(self.path, self._mine)
             if won and reason is not None:
                 self.took_over = reason
             return won
         finally:
             breaker.unlink(missing_ok=True)
 
+    def _ours(self) -> bool:
+        """Whether the lock file is still the one this object wrote (not taken over)."""
+        try:
+            return self.path.read_text(encoding="utf-8") == self._mine
+        except OSError:
+            return False
+
     def _heartbeat(self) -> None:
         interval = max(self.timeout / 4, 0.05)
         while not self._stop.wait(interval):
+            if not self._ours():
+                return  # taken over after this process hung past the timeout: not ours now
             try:
                 os.utime(self.path)
             except OSError:
-                pass  # removed (released, or taken over after a hang): nothing to refresh
+                pass
 
     def release(self) -> None:
+        """Stop the heartbeat and remove the lock file, if it is still this one's."""
         if self.held:
             self._stop.set()
             if self._beat is not None and self._beat is not threading.current_thread():
                 self._beat.join(timeout=5)
-            self.path.unlink(missing_ok=True)
+            if self._ours():  # never another run's lock, taken over while this one hung
+                self.path.unlink(missing_ok=True)
             self.held = False
 
     def __enter__(self) -> RecordLock:

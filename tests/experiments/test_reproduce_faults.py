@@ -610,3 +610,20 @@ def test_the_waiting_message_names_the_holder_again_and_again(tmp_path):
     assert records[ASTAR.name]["length"] == 38.0
     waits = [x for x in lines if x.startswith("waiting for static/20x20-1/astar-4/seed0")]
     assert len(waits) >= 2 and f"pid {os.getpid()}" in waits[0] and "since" in waits[0]
+
+
+def test_a_run_that_hung_past_the_timeout_leaves_the_new_holders_lock(tmp_path):
+    """A holder stopped (SIGSTOP, a laptop asleep) past the timeout is taken over; when it
+    wakes up and finishes, it must not remove the lock of the run that took over."""
+    hung = RecordLock(tmp_path / "x.json", timeout=0.5)
+    assert hung.acquire()
+    hung._stop.set()  # its heartbeat stops, as if the process were stopped
+    hung._beat.join()
+    old = time.time() - 5
+    os.utime(hung.path, (old, old))
+    taker = RecordLock(tmp_path / "x.json", timeout=0.5)
+    assert taker.acquire() and "heartbeat is" in taker.took_over
+    hung.release()  # it wakes up and finishes
+    assert taker.path.exists() and json.loads(taker.path.read_text()) == json.loads(taker._mine)
+    taker.release()
+    assert not taker.path.exists()
