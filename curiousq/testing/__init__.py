@@ -39,6 +39,7 @@ from curiousq.testing.components import (
     check_prioritized_replay,
     check_sum_tree,
     curiousq_network,
+    vectorized_tree,
 )
 from curiousq.testing.functions import (
     CHECKS,
@@ -103,5 +104,6 @@ __all__ = [
     "SubCheck",
     "curiousq_network",
     "parametrize_with_checks",
+    "vectorized_tree",
 ]
 __all__ += [name for name in dir() if name.startswith(("check_", "assert_"))]

@@ -156,6 +156,38 @@ def _tree_frequencies(make_tree, dtype, rtol, atol):
     return None
 
 
+def vectorized_tree(tree_class: Any) -> Callable[[int], Any]:
+    """A sum tree of scalar methods, ``update(i, p)`` and ``find(q) -> i``, as arrays ones.
+
+    For the textbook tree that updates one leaf and answers one query at a
+    time: the result's ``update(indices, values)`` calls yours once per pair
+    (in order, so the last value of a repeated index wins) and
+    ``find(prefix_sums)`` once per query; ``total`` is passed through.
+
+    >>> check_sum_tree(vectorized_tree(MyScalarTree))  # doctest: +SKIP
+    """
+
+    class Vectorized:
+        def __init__(self, capacity: int) -> None:
+            self.tree = tree_class(capacity)
+
+        @property
+        def total(self) -> float:
+            total = self.tree.total
+            return float(total() if callable(total) else total)
+
+        def update(self, indices, values) -> None:
+            for i, v in zip(np.asarray(indices).tolist(), np.asarray(values).tolist(), strict=True):
+                self.tree.update(int(i), float(v))
+
+        def find(self, prefix_sums) -> np.ndarray:
+            found = [int(self.tree.find(float(q))) for q in np.asarray(prefix_sums).tolist()]
+            return np.array(found, dtype=np.int64)
+
+    Vectorized.__name__ = f"vectorized_tree({getattr(tree_class, '__name__', 'tree')})"
+    return Vectorized
+
+
 @register_check("sum_tree", tuple(p.name for p in _tree_parts()))
 def check_sum_tree(tree_class: Any, *, n_cases: int = 10, seed: int = 0) -> Report:
     r"""A sum tree class: ``tree = tree_class(capacity)``, ``update``, ``total``, ``find``.
@@ -175,7 +207,8 @@ def check_sum_tree(tree_class: Any, *, n_cases: int = 10, seed: int = 0) -> Repo
     chi-square at 0.1 %). Tolerance: ``rtol=1e-12, atol=1e-12`` on the totals;
     the leaves must be equal. Named mistakes: a boundary query going left, an
     update that adds, ``q = total`` running off to an empty leaf, a repeated
-    index keeping its first value.
+    index keeping its first value. A tree with scalar methods (``update(i,
+    p)``, ``find(q)``): pass ``vectorized_tree(YourTree)``.
     """
     if not callable(tree_class):
         return bad_input("sum_tree", f"expected a class tree_class(capacity), got {tree_class!r}")

@@ -52,6 +52,39 @@ def test_wrong_sum_trees_fail_with_their_diagnosis(tree, diagnosis):
     assert report.first_failure.case is not None
 
 
+class ScalarTree:
+    """The textbook tree: one leaf per update, one query per find (a list, no heap)."""
+
+    def __init__(self, capacity):
+        self.p = [0.0] * capacity
+
+    def total(self):
+        return sum(self.p)
+
+    def update(self, i, value):
+        self.p[i] = value
+
+    def find(self, q):
+        run = 0.0
+        last = max(i for i, p in enumerate(self.p) if p > 0)
+        for i, p in enumerate(self.p):
+            if p > 0 and q < run + p:
+                return i
+            run += p
+        return last
+
+
+def test_a_scalar_tree_is_checked_through_vectorized_tree():
+    assert testing.check_sum_tree(testing.vectorized_tree(ScalarTree)).passed
+
+    class Adds(ScalarTree):
+        def update(self, i, value):
+            self.p[i] += value
+
+    report = testing.check_sum_tree(testing.vectorized_tree(Adds))
+    assert "adds the new priority" in report.diagnosis
+
+
 def test_a_tree_without_find_or_that_raises_gets_a_clear_report():
     class NoFind:
         def __init__(self, capacity):
