@@ -58,8 +58,8 @@ def _agg_none(v, a):
     return v[:, None] + a
 
 
-def _agg_batch_axis(v, a):
-    return v[:, None] + a - a.max(axis=0, keepdims=True)
+def _agg_mean_batch_axis(v, a):
+    return v[:, None] + a - a.mean(axis=0, keepdims=True)
 
 
 def _agg_from_q(v, a):  # the max of V + A subtracted: V cancels
@@ -68,16 +68,14 @@ def _agg_from_q(v, a):  # the max of V + A subtracted: V cancels
 
 
 DUELING_MISTAKES = {
-    "max": {
+    "max": {  # with notebook 03's identifiable_q mistakes (V + A, the max over axis 0)
         "the advantage mean where the max was asked (eq. 11 subtracts max_a' A)": _agg_mean,
-        "V + A without subtracting the max (V and A are then not identifiable)": _agg_none,
-        "the max over the batch (axis 0) instead of over the actions": _agg_batch_axis,
         "the max of V + A subtracted (V cancels out)": _agg_from_q,
     },
     "mean": {
         "the advantage max where the mean was asked": _agg_max,
         "V + A without subtracting the mean (V and A are then not identifiable)": _agg_none,
-        "the max of V + A subtracted (V cancels out)": _agg_from_q,
+        "the mean over the batch (axis 0) instead of over the actions": _agg_mean_batch_axis,
     },
 }
 """Wrong variants ``(v, a) -> Q`` of the dueling aggregation, by the aggregation asked."""
@@ -85,10 +83,6 @@ DUELING_MISTAKES = {
 
 def _rows(x):
     return np.arange(x.shape[0])
-
-
-def _grad_mean(v, a, grad_q):
-    return dueling_backward(v, a, grad_q, "mean")
 
 
 def _grad_max(v, a, grad_q):
@@ -122,9 +116,7 @@ def _grad_sign(v, a, grad_q):
 
 
 DUELING_GRADIENT_MISTAKES = {
-    "max": {
-        "the mean's gradient G - S/n where the max was asked": _grad_mean,
-        "no gradient through the subtracted max (it is not a constant)": _grad_max_constant,
+    "max": {  # with notebook 03's dueling_backward mistakes (the mean's gradient, no -S, ...)
         "a tie sent to the last maximal advantage, not the first": _grad_last_tie,
         "the gradient of the max sent to every maximal advantage at a tie": _grad_every_tie,
         "the subtracted max's gradient added instead of subtracted": _grad_sign,
