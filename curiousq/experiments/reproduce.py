@@ -350,7 +350,7 @@ class SerialExecutor(cf.Executor):
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def _worker_init(parent: int) -> None:
+def _worker_init(parent: int, pdeathsig: bool = True) -> None:
     """Set up a pool worker: leave Ctrl-C to the main process, and die with it.
 
     A terminal's Ctrl-C reaches every process of the group; the main process
@@ -358,26 +358,29 @@ def _worker_init(parent: int) -> None:
     process, however that dies (``kill -9``, the out-of-memory killer):
     on Linux the kernel sends it SIGKILL when its parent dies
     (``prctl(PR_SET_PDEATHSIG)``); everywhere, a thread checks once a second
-    that its parent is still ``parent``.
+    that its parent is still ``parent`` (``pdeathsig=False``: this check
+    alone, as on other systems).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     # tqdm's default lock is a multiprocessing semaphore, which a killed worker would leave
     # registered (a "leaked semaphore" warning at exit); a worker draws no bar to share
     tqdm.set_lock(threading.RLock())
-    if sys.platform.startswith("linux"):
+    if pdeathsig and sys.platform.startswith("linux"):
         try:
             import ctypes
 
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
         except (OSError, AttributeError):
             pass
+    # SIGKILL to itself, as the kernel would: no clean-up of a unit nobody will read
+    kill = getattr(signal, "SIGKILL", signal.SIGTERM)
     if os.getppid() != parent:  # it died before we got here
-        os._exit(1)
+        os.kill(os.getpid(), kill)
 
     def watch() -> None:
         while os.getppid() == parent:
             time.sleep(1.0)
-        os._exit(1)
+        os.kill(os.getpid(), kill)
 
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 

@@ -627,3 +627,42 @@ def test_a_run_that_hung_past_the_timeout_leaves_the_new_holders_lock(tmp_path):
     assert taker.path.exists() and json.loads(taker.path.read_text()) == json.loads(taker._mine)
     taker.release()
     assert not taker.path.exists()
+
+
+PARENT_DIES = """
+import multiprocessing, os, sys, time
+from curiousq.experiments.reproduce import _worker_init
+
+def child(parent, ready):
+    _worker_init(parent, pdeathsig=False)  # the portable check alone
+    open(ready, "w").close()
+    time.sleep(120)
+
+if __name__ == "__main__":
+    worker = multiprocessing.get_context("spawn").Process(
+        target=child, args=(os.getpid(), sys.argv[1])
+    )
+    worker.start()
+    print(worker.pid, flush=True)
+    time.sleep(120)
+"""
+
+
+@needs_proc
+def test_without_pdeathsig_a_worker_still_ends_with_its_parent(tmp_path):
+    script = tmp_path / "parent.py"
+    script.write_text(PARENT_DIES)
+    ready = tmp_path / "ready"
+    parent = subprocess.Popen(
+        [sys.executable, str(script), str(ready)], stdout=subprocess.PIPE, text=True, env=_env()
+    )
+    worker = int(parent.stdout.readline())
+    try:
+        assert _wait_for(ready.exists, timeout=60)  # the worker is set up
+        assert _running(worker)
+        parent.kill()
+        parent.wait()
+        assert _wait_for(lambda: not _running(worker), timeout=10)
+    finally:
+        _end([worker])
+        parent.stdout.close()
