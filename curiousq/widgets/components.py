@@ -166,6 +166,10 @@ def train_variant(
 ) -> tuple[Any, Any, TrainLog]:
     """Build the variant given by ``switches`` on ``grid_map`` and train it.
 
+    Training runs with one BLAS thread (:func:`curiousq.agents.train`'s
+    ``blas_threads=1``), as from the command line: on these small networks
+    more threads only slow a click's retraining down.
+
     Parameters
     ----------
     grid_map : GridMap or str

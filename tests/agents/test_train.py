@@ -314,3 +314,16 @@ def test_train_runs_with_one_blas_thread_unless_told_otherwise(preset):
                 assert seen_by(blas_threads=2) == [before] * 2
     with pytest.raises(ValueError, match="blas_threads"):
         train(make_agent(preset, env, seed=0, **overrides), env, 1, blas_threads=0)
+
+
+def test_a_widget_trains_with_one_blas_thread():
+    from threadpoolctl import threadpool_limits
+
+    from curiousq.widgets import train_variant
+
+    if not _blas_threads():
+        pytest.skip("threadpoolctl finds no BLAS library in this process")
+    seen = []
+    with threadpool_limits(limits=2, user_api="blas"):
+        train_variant(SMALL, 2, progress=False, callbacks=[lambda *_: seen.append(_blas_threads())])
+    assert seen and all(set(threads) == {1} for threads in seen)
