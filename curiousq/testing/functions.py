@@ -527,7 +527,7 @@ def _schedule_parts() -> list[Part]:
 
 @register_check("epsilon_schedule", _names(_schedule_parts()))
 def check_epsilon_schedule(
-    schedule: Any, *, reference: Any = None, dtype: str = "float64", n_cases: int = 1, seed: int = 0
+    schedule: Any, *, reference: Any = None, dtype: str = "float64", seed: int = 0
 ) -> Report:
     r"""An epsilon schedule ``schedule(episode, total) -> epsilon``, every episode of a run.
 
