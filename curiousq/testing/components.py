@@ -398,7 +398,10 @@ def check_prioritized_replay(make_replay: Any, *, seed: int = 0) -> Report:
     ``(batch, indices, weights)``, slot ``i`` drawn with probability
     :math:`P(i) = p_i / \sum_k p_k` and
     :math:`w_i = (N P(i))^{-\beta} / \max_j w_j` over the batch.
-    :class:`ReferenceReplay` shows the protocol on curiousq's own.
+    :class:`ReferenceReplay` shows the protocol on curiousq's own. Drawing
+    from ``rng`` makes the verdict the same every run; a correct replay that
+    draws from a generator of its own fails a frequency sub-check with
+    probability 0.1 % (the test's level).
 
     Sub-checks: *equal priorities at the start*, *priorities
     (|delta| + eps)^alpha: frequencies and weights*, *priority updates
