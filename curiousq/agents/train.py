@@ -194,14 +194,7 @@ def train(
     lean = (
         isinstance(env, GridWorld) and type(env).step is GridWorld.step and "step" not in vars(env)
     )
-    # A tabular agent on such a world of its size gets state indices, float rewards and
-    # bool flags by construction: that is checked once here, not at every step.
-    unchecked = (
-        lean
-        and isinstance(agent, TabularAgent)
-        and env.observation == "index"
-        and (env.n_cells, env.n_actions) == (agent.n_states, agent.n_actions)
-    )
+    unchecked = lean and _world_fits_table(agent, env)
     # limits=None leaves the threads as they are
     with threadpool_limits(limits=blas_threads, user_api="blas"):
         try:
@@ -251,6 +244,24 @@ def train(
         where = f"; resume from {checkpoint_path}" if checkpoint_path is not None else ""
         tqdm.write(f"interrupted after {agent.episode} episodes{where}")
     return log
+
+
+def _world_fits_table(agent: Any, env: GridWorld) -> bool:
+    """Whether the loop may call a tabular agent's ``act_unchecked`` and ``observe_unchecked``.
+
+    A GridWorld with ``observation="index"`` of the table's size gives state
+    indices, float rewards and bool flags by construction: checked once here,
+    not at every step. Only for the library's own ``act`` and ``observe``
+    (a subclass's or a replaced one is always called).
+    """
+    return (
+        isinstance(agent, TabularAgent)
+        and type(agent).act is TabularAgent.act
+        and type(agent).observe is TabularAgent.observe
+        and not {"act", "observe"} & vars(agent).keys()
+        and env.observation == "index"
+        and (env.n_cells, env.n_actions) == (agent.n_states, agent.n_actions)
+    )
 
 
 def _run_episode(

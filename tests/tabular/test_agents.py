@@ -416,18 +416,18 @@ def test_checking_the_world_once_gives_the_bits_of_checking_every_step(cls):
         agent = cls.for_env(
             env, alpha=0.5, strategy=EpsilonGreedy(0.3), bonus=CountBonus("sqrt", 0.1), seed=1
         )
-        checked, real_observe = [], agent.observe
+        checked, real_check = [], agent._check_transition
 
-        def observe(*transition, real_observe=real_observe, checked=checked):
+        def check(*transition, real_check=real_check, checked=checked):
             checked.append(transition)
-            return real_observe(*transition)
+            return real_check(*transition)
 
-        agent.observe = observe
+        agent._check_transition = check
         log = train(agent, env, 150, eval_every=25, progress=False)
         runs.append((log, agent.state_dict(), len(checked)))
     (fast, state, n_fast), (slow, state_slow, n_slow) = runs
-    # a GridWorld of the table's size is checked once: no transition goes through the
-    # checked observe; a world with another step is checked at every step
+    # a GridWorld of the table's size is checked once: no transition is checked again;
+    # a world with another step is checked at every step
     assert n_fast == 0 and n_slow == slow["length"].sum() > 1000
     for key in ("return", "extrinsic", "intrinsic", "length", "success", "collisions", "epsilon"):
         np.testing.assert_array_equal(fast[key], slow[key], err_msg=key)
@@ -435,3 +435,21 @@ def test_checking_the_world_once_gives_the_bits_of_checking_every_step(cls):
     assert state.keys() == state_slow.keys()
     for key in state:
         np.testing.assert_array_equal(state[key], state_slow[key], err_msg=key)
+
+
+def test_an_agent_with_its_own_observe_is_called_at_every_step():
+    env = make_env(MAP_4X4, max_steps=20)
+    seen = []
+
+    class Logging(QLearning):
+        def observe(self, obs, action, reward, next_obs, terminated):
+            seen.append(int(next_obs))
+            return super().observe(obs, action, reward, next_obs, terminated)
+
+    h = train(Logging.for_env(env, seed=0), env, 5, progress=False)
+    assert len(seen) == h["length"].sum() > 0
+    agent, replaced = QLearning.for_env(env, seed=0), []
+    real_act = agent.act
+    agent.act = lambda obs, explore=True: replaced.append(explore) or real_act(obs, explore)
+    h = train(agent, env, 5, progress=False)
+    assert replaced.count(True) == h["length"].sum() > 0  # (False: the greedy evaluation)
