@@ -145,15 +145,17 @@ class DuelingHead(Module):
     def _grad_streams(self, grad_out: np.ndarray) -> np.ndarray:
         """``dL/d[V | A]`` from ``G = dL/dQ`` (a gradient of the last forward's shape)."""
         a = self.last_advantage
-        grad_v = grad_out.sum(axis=1)  # dL/dV = S = sum_a G
-        grad_a = grad_out.copy()
+        grad = np.empty((a.shape[0], 1 + self.n_actions), dtype=grad_out.dtype)  # [V | A]
+        grad_v, grad_a = grad[:, 0], grad[:, 1:]  # views: written in place
+        grad_v[...] = grad_out.sum(axis=1)  # dL/dV = S = sum_a G
+        grad_a[...] = grad_out
         if self.aggregation == "mean":
             grad_a -= grad_v[:, None] / self.n_actions  # dL/dA = G - S / n
         else:
             # dL/dA = G - S onehot(k*), k* = arg-max of A; ties: the first maximal index.
             k = np.argmax(a, axis=1)
             grad_a[np.arange(a.shape[0]), k] -= grad_v
-        return np.concatenate([grad_v[:, None], grad_a], axis=1)  # the order of [V | A]
+        return grad
 
     def _clear_cache(self) -> None:
         super()._clear_cache()
