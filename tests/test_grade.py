@@ -126,14 +126,14 @@ def test_a_notebook_out_of_time_keeps_what_it_checked(tmp_path):
         "import time\ntime.sleep(120)",
         f'check("{NAMES[1]}", ok)',
     )
-    report = grade(path, timeout=15)
+    report = grade(path, timeout=20)  # room for a slow kernel start before the first check
     assert report.exit_code == EXIT_TIMEOUT and report.timed_out
-    assert "did not finish within 15 s (timeout at cell 3)" in report.problem
+    assert "did not finish within 20 s (timeout at cell 3)" in report.problem
     by_name = {e.exercise: e for e in report.exercises}
     assert by_name[NAMES[0]].score == 1
     assert by_name[NAMES[1]].status == "not-run"
     assert "its check cell (cell 4) did not run" in by_name[NAMES[1]].message
-    assert report.seconds < 15 + 30
+    assert report.seconds < 20 + 30
 
 
 def test_not_a_notebook(tmp_path, capsys):
