@@ -55,8 +55,10 @@ def greedy_action(values: list[float], rng: np.random.Generator) -> int:
     """
     keys = rng.random(len(values)).tolist()  # drawn even without a tie, as argmax_ties does
     best = max(values)
+    if values.count(best) == 1:  # the usual case: no tie
+        return values.index(best)
     ties = [a for a, value in enumerate(values) if value == best]
-    return ties[0] if len(ties) == 1 else max(ties, key=lambda a: keys[a])
+    return max(ties, key=lambda a: keys[a])
 
 
 @dataclass(frozen=True)

@@ -114,9 +114,9 @@ class DoubleQLearning(TabularAgent):
         # the updated table picks the next action, the other one values it
         row = first[next_state].tolist()
         best = row.index(max(row))  # the first maximal action, as np.argmax
-        evaluated = 0.0 if terminated else float(second[next_state, best])
+        evaluated = 0.0 if terminated else second.item(next_state, best)  # a Python float
         target = reward + self.gamma * evaluated
-        old = float(first[state, action])
+        old = first.item(state, action)
         new = old + self.alpha * (target - old)
         if not abs(new) <= self.VALUE_LIMIT:  # overflowed (also true for NaN)
             raise self._overflow(new, state, action)

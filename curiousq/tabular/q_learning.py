@@ -63,7 +63,7 @@ class QLearning(TabularAgent):
         """
         best_next = 0.0 if terminated else max(self.table[next_state].tolist())
         target = reward + self.gamma * best_next
-        old = float(self.table[state, action])
+        old = self.table.item(state, action)  # a Python float
         new = old + self.alpha * (target - old)
         if not abs(new) <= self.VALUE_LIMIT:  # overflowed (also true for NaN)
             raise self._overflow(new, state, action)
