@@ -280,10 +280,14 @@ def main(argv: list[str] | None = None) -> int:
     unit = Unit("static", args.time_map, "double_q", record["seed"], settings)
     bare, library = zip(*(time_per_step(unit) for _ in range(args.repeats)), strict=True)
     b, lib = statistics.median(bare), statistics.median(library)
+    # each repeat times the two back to back: the median of their ratios shrugs off a
+    # machine whose load changes between repeats
+    ratio = statistics.median(x / y for x, y in zip(library, bare, strict=True))
     budget = f"{args.time_episodes} episodes" if args.time_episodes else "the full budget"
     print(
         f"timing on {args.time_map}, {budget}, median of {args.repeats}: "
-        f"bare {b:.2f} us/step, library {lib:.2f} us/step, ratio {lib / b:.2f}"
+        f"bare {b:.2f} us/step, library {lib:.2f} us/step, ratio {ratio:.2f} "
+        "(median of the repeats' ratios)"
     )
     return 1 if failed else 0
 
