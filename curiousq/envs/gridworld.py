@@ -183,6 +183,7 @@ class GridWorld:
 
         self.action_space = Discrete(len(self._moves))
         self.observation_space = self._make_observation_space()
+        self._cols = cols
         # the "index" observation of every cell, made once (a numpy.int64 never changes)
         self._indices = (
             [np.int64(i) for i in range(rows * cols)] if self.observation == "index" else []
@@ -386,9 +387,9 @@ class GridWorld:
 
     def _observe(self, cell: Cell, heading: float | None = None) -> np.ndarray:
         r, c = cell
-        rows, cols = self.grid_map.shape
         if self.observation == "index":
-            return self._indices[r * cols + c]  # type: ignore[return-value]
+            return self._indices[r * self._cols + c]  # type: ignore[return-value]
+        rows, cols = self.grid_map.shape
         if self.observation == "paper":
             if self.angle == "goal":
                 gr, gc = self.grid_map.goal
