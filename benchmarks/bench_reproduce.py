@@ -156,8 +156,12 @@ def training_costs(preset: str, map_name: str, episodes: int, seed: int) -> dict
 
         return call
 
-    agent.act, agent.observe = timed(agent.act, "act"), timed(agent.observe, "observe")
-    agent.update, env.step = timed(agent.update, "update"), timed(env.step, "step")
+    # train calls act_unchecked and observe_unchecked on a GridWorld it checked once
+    # (replacing those on the instance keeps that path; replacing act would not)
+    agent.act_unchecked = timed(agent.act_unchecked, "act")
+    agent.observe_unchecked = timed(agent.observe_unchecked, "observe")
+    # and steps a GridWorld with step_no_info (a replaced step would be called instead)
+    agent.update, env.step_no_info = timed(agent.update, "update"), timed(env.step_no_info, "step")
     loop = sys.modules[train.__module__]  # the greedy evaluation after the last episode:
     evaluate, loop.evaluate = loop.evaluate, timed(loop.evaluate, "evaluate")  # not counted
     steps0, updates0 = agent.env_steps, agent.learn_steps

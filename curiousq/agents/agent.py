@@ -231,9 +231,9 @@ class Agent:
 
         The distribution is :func:`curiousq.explore.epsilon_greedy_probabilities`.
         With ``explore=False`` the greedy action (ties: the first maximal index).
-        The random draw comes first, so an exploring step skips the network;
-        the observation is checked first, on every step: one observation of
-        shape ``(obs_dim,)`` or ``(1, obs_dim)``, finite.
+        The observation is checked first (one observation of shape
+        ``(obs_dim,)`` or ``(1, obs_dim)``, finite), then
+        :meth:`act_unchecked` chooses.
         """
         if not isinstance(explore, bool | np.bool_):
             raise TypeError(f"explore must be a bool, got {type(explore).__name__}")
@@ -242,9 +242,19 @@ class Agent:
             raise ValueError(
                 f"act takes one observation of shape ({self.obs_dim},), got {np.shape(obs)}"
             )
+        return self.act_unchecked(x[0], explore)
+
+    def act_unchecked(self, obs: np.ndarray, explore: bool = True) -> int:
+        """:meth:`act` for a checked observation: ``(obs_dim,)``, the agent's dtype, finite.
+
+        :func:`curiousq.agents.train` calls it when it has checked once that
+        the environment is a :class:`~curiousq.envs.GridWorld` whose
+        observations are such arrays by construction. The random draw comes
+        first, so an exploring step skips the network.
+        """
 
         def greedy() -> int:
-            return int(np.argmax(self._q_values(x)[0]))
+            return int(np.argmax(self._q_values(obs[None])[0]))
 
         if not explore:
             return greedy()
@@ -291,9 +301,23 @@ class Agent:
             raise NonFiniteError(f"the environment's reward is {reward!r}")
         o = float_array(obs, "obs", (self.obs_dim,), dtype=self.dtype)
         o2 = float_array(next_obs, "next_obs", (self.obs_dim,), dtype=self.dtype)
-        slot = self.replay.add_unchecked(o, action, reward, o2, bool(terminated))  # all checked
+        return self.observe_unchecked(o, action, reward, o2, bool(terminated))
+
+    def observe_unchecked(
+        self, obs: np.ndarray, action: int, reward: float, next_obs: np.ndarray, terminated: bool
+    ) -> dict[str, float] | None:
+        """:meth:`observe` for a transition already checked.
+
+        ``obs`` and ``next_obs`` are finite ``(obs_dim,)`` arrays of the
+        agent's dtype, ``action`` an int in ``[0, n_actions)``, ``reward`` a
+        finite number, ``terminated`` a bool (what :meth:`observe` makes of
+        its arguments). :func:`curiousq.agents.train` calls it when it has
+        checked once that the environment is a :class:`~curiousq.envs.GridWorld`
+        giving such transitions by construction.
+        """
+        slot = self.replay.add_unchecked(obs, action, reward, next_obs, terminated)
         if self.counter is not None:  # eq. 18 for the state reached, counting this visit
-            self.bonus[slot] = self.last_bonus = self.counter.visit(o2.tobytes())
+            self.bonus[slot] = self.last_bonus = self.counter.visit(next_obs.tobytes())
         self.env_steps += 1
         cfg = self.config
         if len(self.replay) >= cfg.learning_starts and self.env_steps % cfg.train_every == 0:

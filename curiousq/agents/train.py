@@ -21,7 +21,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
-from curiousq.agents.agent import NonFiniteError
+from curiousq.agents.agent import Agent, NonFiniteError
 from curiousq.agents.checkpoint import load_checkpoint, save_checkpoint
 from curiousq.agents.evaluation import evaluate, reached_goal
 from curiousq.agents.guard import DIVERGENCE_FACTOR, DivergenceGuard
@@ -194,7 +194,7 @@ def train(
     lean = (
         isinstance(env, GridWorld) and type(env).step is GridWorld.step and "step" not in vars(env)
     )
-    unchecked = lean and _world_fits_table(agent, env)
+    unchecked = lean and _world_fits_agent(agent, env)
     # limits=None leaves the threads as they are
     with threadpool_limits(limits=blas_threads, user_api="blas"):
         try:
@@ -246,21 +246,34 @@ def train(
     return log
 
 
-def _world_fits_table(agent: Any, env: GridWorld) -> bool:
-    """Whether the loop may call a tabular agent's ``act_unchecked`` and ``observe_unchecked``.
+def _world_fits_agent(agent: Any, env: GridWorld) -> bool:
+    """Whether the loop may call the agent's ``act_unchecked`` and ``observe_unchecked``.
 
-    A GridWorld with ``observation="index"`` of the table's size gives state
-    indices, float rewards and bool flags by construction: checked once here,
-    not at every step. Only for the library's own ``act`` and ``observe``
-    (a subclass's or a replaced one is always called).
+    A GridWorld gives, by construction, float rewards, bool flags and, for
+    ``observation="index"``, state indices (a tabular agent of the table's
+    size), otherwise finite float vectors of its ``dtype`` (a deep
+    :class:`~curiousq.agents.Agent` of that observation size and dtype):
+    checked once here, not at every step. Only for the library's own ``act``
+    and ``observe`` (a subclass's or a replaced one is always called).
     """
+    if isinstance(agent, TabularAgent):
+        own = TabularAgent
+        fits = env.observation == "index" and env.n_cells == agent.n_states
+    elif isinstance(agent, Agent):
+        own = Agent
+        fits = (
+            env.observation != "index"
+            and env.observation_space.shape == (agent.obs_dim,)
+            and env.dtype == agent.dtype
+        )
+    else:
+        return False
     return (
-        isinstance(agent, TabularAgent)
-        and type(agent).act is TabularAgent.act
-        and type(agent).observe is TabularAgent.observe
+        fits
+        and env.n_actions == agent.n_actions
+        and type(agent).act is own.act
+        and type(agent).observe is own.observe
         and not {"act", "observe"} & vars(agent).keys()
-        and env.observation == "index"
-        and (env.n_cells, env.n_actions) == (agent.n_states, agent.n_actions)
     )
 
 
@@ -276,7 +289,7 @@ def _run_episode(
 ) -> dict[str, Any]:
     """Act, step and observe until the episode ends; the row of the log (without counters).
 
-    ``lean``: step with ``env.step_no_info``; ``unchecked``: a tabular agent's
+    ``lean``: step with ``env.step_no_info``; ``unchecked``: the agent's
     ``act_unchecked`` and ``observe_unchecked`` (see :func:`train`). A deep
     agent with an ICM (``agent.icm``) gets the episode's transitions back at
     the end for the curiosity reward of the log; others need not keep them.
@@ -284,8 +297,10 @@ def _run_episode(
     cfg = agent.config
     curious = getattr(agent, "icm", None) is not None
     act, observe = agent.act, agent.observe
+    tabular = unchecked and isinstance(agent, TabularAgent)
     if unchecked:
         act, observe = agent.act_unchecked, agent.observe_unchecked  # type: ignore[attr-defined]
+    if tabular:
         obs = int(obs)  # the world's numpy.int64 index: a Python int indexes a table faster
     extrinsic, bonus, steps, collisions = 0.0, 0.0, 0, 0
     td, fwd, inv, qmax = [], [], [], []
@@ -297,7 +312,7 @@ def _run_episode(
             action = act(obs)
             if lean:
                 next_obs, reward, terminated, truncated, collided = env.step_no_info(action)
-                if unchecked:
+                if tabular:
                     next_obs = int(next_obs)
             else:
                 next_obs, reward, terminated, truncated, info = env.step(action)

@@ -327,3 +327,40 @@ def test_a_widget_trains_with_one_blas_thread():
     with threadpool_limits(limits=2, user_api="blas"):
         train_variant(SMALL, 2, progress=False, callbacks=[lambda *_: seen.append(_blas_threads())])
     assert seen and all(set(threads) == {1} for threads in seen)
+
+
+def _counting(act, calls):
+    return lambda obs, explore=True: calls.append(explore) or act(obs, explore)
+
+
+@pytest.mark.parametrize("preset", ["improved", "paper"])
+def test_a_checked_grid_world_gives_a_deep_agent_the_bits_of_the_checked_steps(preset):
+    """train checks a GridWorld once and calls act_unchecked / observe_unchecked: same bits."""
+    runs = []
+    for replaced in (False, True):
+        env = make_env(preset, SMALL)
+        agent = make_agent(preset, env, seed=3, learning_starts=64, **QUICK)
+        checked = []
+        if replaced:  # a replaced act is always called, with its checks
+            agent.act = _counting(agent.act, checked)
+        episodes = 12 if preset == "improved" else 120  # the paper's episodes are short
+        log = train(agent, env, episodes, eval_every=episodes // 3, progress=False)
+        runs.append((log, agent.state_dict(), checked.count(True)))
+    (fast, state, n_fast), (slow, state_slow, n_slow) = runs
+    assert n_fast == 0 and n_slow == slow["length"].sum() > 0
+    assert slow["learn_steps"][-1] > 0  # updates happened in both
+    _same_logs(fast, slow)
+    assert state.keys() == state_slow.keys()
+    for key in state:
+        np.testing.assert_array_equal(state[key], state_slow[key], err_msg=key)
+
+
+def test_a_world_of_another_dtype_goes_through_the_checked_steps():
+    env = make_env("improved", SMALL, dtype="float32")
+    agent = make_agent("improved", env, seed=0, learning_starts=64, **QUICK)
+    assert agent.dtype != env.dtype
+    seen = []
+    observe = agent.observe_unchecked
+    agent.observe_unchecked = lambda *t: seen.append(t[0].dtype) or observe(*t)
+    train(agent, env, 3, eval_every=None, progress=False)
+    assert seen and set(seen) == {agent.dtype}  # observe converted the world's float32
