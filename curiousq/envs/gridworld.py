@@ -196,6 +196,10 @@ class GridWorld:
         self._applied, self._slipped = 0, False  # the last step's action and slip, for info
         # (next cell, reward, terminated, collided) of the moves taken so far on the static map
         self._static_moves: dict[tuple[Cell, int], tuple[Cell, float, bool, bool]] = {}
+        # the observation of each cell reached so far, where it depends on the cell alone
+        # (the angle to the goal or coordinates, blocked flags or window on the static map)
+        self._static_observations: dict[Cell, np.ndarray] = {}
+        self._cell_only = self.observation == "coords" or self.angle == "goal"
         self._path: list[Cell] = []
         self._moving: list[Cell] = []
         self._occupied = grid_map.obstacles.copy()  # static + moving obstacles
@@ -389,6 +393,15 @@ class GridWorld:
         r, c = cell
         if self.observation == "index":
             return self._indices[r * self._cols + c]  # type: ignore[return-value]
+        if self._cell_only and not self._moving:  # the same cell, the same observation
+            obs = self._static_observations.get(cell)
+            if obs is None:
+                obs = self._static_observations[cell] = self._make_observation(cell, heading)
+            return obs.copy()  # a new array each time: the caller may write into it
+        return self._make_observation(cell, heading)
+
+    def _make_observation(self, cell: Cell, heading: float | None) -> np.ndarray:
+        r, c = cell
         rows, cols = self.grid_map.shape
         if self.observation == "paper":
             if self.angle == "goal":

@@ -641,3 +641,25 @@ def test_step_no_info_is_step_without_the_info(changes):
             a.reset()
             b.reset()
     assert a.np_random.bit_generator.state == b.np_random.bit_generator.state  # same draws
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"observation": "paper", "sensing": "flags"},
+        {"observation": "paper", "sensing": "window", "angle": "heading"},
+        {"observation": "coords", "sensing": "flags", "moving_obstacles": 3},
+    ],
+    ids=["goal-flags", "heading-window", "moving"],
+)
+def test_an_observation_remembered_per_cell_is_a_new_array_of_the_same_bits(changes):
+    env = GridWorld(load_map("20x20-1"), **changes)
+    rng = np.random.default_rng(1)
+    obs, _ = env.reset(seed=0)
+    for _ in range(600):
+        obs[...] = -7.0  # a caller writing into an observation changes no later one
+        obs, _, terminated, truncated, _ = env.step(int(rng.integers(env.n_actions)))
+        # the observation made from scratch: the cell, the heading, the current obstacles
+        np.testing.assert_array_equal(obs, env._make_observation(env.cell, None))
+        if terminated or truncated:
+            obs, _ = env.reset()
