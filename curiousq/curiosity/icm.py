@@ -290,8 +290,9 @@ class ICM:
                 g_phi = g_phi + g_forward_in[:, :f]  # through the forward model's input
                 g_phi2 = g_phi2 - beta * g_pred  # through the target phi(s')
             nets.encoder._backward_params(np.concatenate([g_phi, g_phi2]))
-        total = equations.icm_loss(l_inverse, l_forward, beta)
-        losses = {"forward": l_forward, "inverse": float(l_inverse), "total": float(total)}
+        l_inverse = float(l_inverse)
+        total = (1.0 - beta) * l_inverse + beta * l_forward  # equations.icm_loss, on floats
+        losses = {"forward": l_forward, "inverse": l_inverse, "total": total}
         return losses, self.eta * per_sample  # eq. 23: eta times the per-sample forward loss
 
     def update(
