@@ -6,9 +6,11 @@ Both kinds of agent implement it directly: the deep
 :class:`~curiousq.tabular.DoubleQLearning`). Nothing else is read by the
 loop, except the optional networks the divergence guard checks and a deep
 agent's ICM (see :mod:`curiousq.agents.guard` and :func:`~curiousq.agents.train`).
-For a tabular agent on a :class:`~curiousq.envs.GridWorld` of its size, the
-loop checks the world once and then calls the agent's ``act_unchecked`` and
-``observe_unchecked`` (what ``act`` and ``observe`` call after their checks).
+For a tabular agent on a :class:`~curiousq.envs.GridWorld` of its size with
+``observation="index"``, and a deep agent on one whose observations have its
+size and dtype, the loop checks the world once and then calls the agent's
+``act_unchecked`` and ``observe_unchecked`` (what ``act`` and ``observe``
+call after their checks).
 """
 
 from __future__ import annotations
