@@ -339,8 +339,8 @@ class Agent:
         r_int, icm_losses = self.intrinsic_reward(batch, indices)  # 2 (and 8): no gradient to Q
         reward = total_reward(batch.reward, r_int, cfg.e_scale, cfg.i_scale)  # 3: eq. 20
         # 4 and 5 on the batch the replay memory checked when it stored each transition
-        y = self._td_target(reward, batch.next_obs, batch.terminated)  # 4: eq. 3-4 or eq. 24
-        loss, td_error, q = self._td_backward(batch.obs, batch.action, y, weights)  # 5: eq. 24
+        y = self.td_target_unchecked(reward, batch.next_obs, batch.terminated)  # 4: eq. 3-4, 24
+        loss, td_error, q = self.td_backward_unchecked(batch.obs, batch.action, y, weights)  # 5
         if cfg.grad_clip is not None:
             clip_grad_norm(self.online, cfg.grad_clip)
         self.optimizer.step()  # 6
@@ -405,12 +405,19 @@ class Agent:
         ``double=False`` (eq. 24): :math:`y = R + \gamma \max_a Q(s', a; w^-)`;
         :math:`y = R` where ``terminated``.
         """
-        return self._td_target(reward, check_batch(next_obs, self.obs_dim, self.dtype), terminated)
+        next_obs = check_batch(next_obs, self.obs_dim, self.dtype)
+        return self.td_target_unchecked(reward, next_obs, terminated)
 
-    def _td_target(
+    def td_target_unchecked(
         self, reward: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray
     ) -> np.ndarray:
-        """:meth:`td_target` of checked states, through the networks' unchecked passes."""
+        """:meth:`td_target` of checked states, through the networks' unchecked passes.
+
+        ``next_obs`` is a finite ``(B, obs_dim)`` array of the agent's dtype.
+        :meth:`update` calls it on the batch the replay memory checked when it
+        stored each transition: a subclass that overrides it changes step 4 of
+        the update and :meth:`td_target` alike.
+        """
         gamma = self.config.gamma
         q_next_target = self.target._forward(next_obs)
         if self.config.double:
@@ -441,16 +448,22 @@ class Agent:
         q : array (B, n_actions)
             ``Q(s, .)``.
         """
-        return self._td_backward(check_batch(obs, self.obs_dim, self.dtype), actions, y, weights)
+        obs = check_batch(obs, self.obs_dim, self.dtype)
+        return self.td_backward_unchecked(obs, actions, y, weights)
 
-    def _td_backward(
+    def td_backward_unchecked(
         self,
         obs: np.ndarray,
         actions: np.ndarray,
         y: np.ndarray,
         weights: np.ndarray | None = None,
     ) -> tuple[float, np.ndarray, np.ndarray]:
-        """:meth:`td_backward` of checked states, through the networks' unchecked passes."""
+        """:meth:`td_backward` of checked states, through the networks' unchecked passes.
+
+        ``obs`` is a finite ``(B, obs_dim)`` array of the agent's dtype.
+        :meth:`update` calls it on its sampled batch: a subclass that
+        overrides it changes step 5 of the update and :meth:`td_backward` alike.
+        """
         q = self.online._forward(obs)
         rows = np.arange(q.shape[0])
         q_sa = q[rows, actions]

@@ -147,8 +147,8 @@ class TargetFunctionAgent(Agent):
             )
         return y.astype(reward.dtype, copy=False)
 
-    # Agent.update calls the unchecked twin of td_target on the batch it sampled: the same seam.
-    _td_target = td_target
+    # Agent.update calls td_target_unchecked on the batch it sampled: the same seam.
+    td_target_unchecked = td_target
 
 
 LEARN_MAP = dict(size=6, obstacle_ratio=0.2, seed=0)

@@ -153,8 +153,8 @@ class TDStepAgent(Agent):
         self.online.backward_params(grad.astype(q.dtype))
         return loss, td_error.astype(q.dtype), q
 
-    # Agent.update calls the unchecked twin of td_backward on its batch: the same seam.
-    _td_backward = td_backward
+    # Agent.update calls td_backward_unchecked on its batch: the same seam.
+    td_backward_unchecked = td_backward
 
 
 LEARN_MAP = dict(size=6, obstacle_ratio=0.2, seed=4)

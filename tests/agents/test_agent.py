@@ -300,4 +300,5 @@ def test_the_public_steps_check_their_states_the_update_does_not_need_to():
         agent.curiosity(good, [0.5, 1.0], good)
     # the same numbers through the checked and the unchecked path
     y = agent.td_target(np.ones(2), good, np.array([False, True]))
-    np.testing.assert_array_equal(y, agent._td_target(np.ones(2), good, np.array([False, True])))
+    unchecked = agent.td_target_unchecked(np.ones(2), good, np.array([False, True]))
+    np.testing.assert_array_equal(y, unchecked)
