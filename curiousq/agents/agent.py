@@ -489,6 +489,20 @@ class Agent:
             return None
         return self.icm.intrinsic_reward(obs, np.asarray(actions), next_obs)
 
+    def curiosity_unchecked(
+        self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray
+    ) -> np.ndarray | None:
+        """:meth:`curiosity` of checked transitions (:meth:`ICM.intrinsic_reward_unchecked`).
+
+        ``obs``, ``next_obs``: finite ``(B, obs_dim)`` arrays of the agent's
+        dtype; ``actions``: an int array ``(B,)`` in ``[0, n_actions)``.
+        :func:`~curiousq.agents.train` calls it for an episode's transitions on
+        a world it checked once.
+        """
+        if self.icm is None:
+            return None
+        return self.icm.intrinsic_reward_unchecked(obs, actions, next_obs)
+
     # ------------------------------------------------------------- checkpoints
     def state_dict(self) -> dict[str, np.ndarray]:
         """Everything needed to continue bit-identically, as plain arrays (no pickle).

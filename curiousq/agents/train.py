@@ -351,8 +351,14 @@ def _run_episode(
         if terminated or truncated or (max_steps is not None and steps >= max_steps):
             break
     curiosity = 0.0
-    if states:
-        curiosity = float(np.sum(agent.curiosity(np.array(states), actions, np.array(next_states))))
+    if states:  # the curiosity reward of the episode's transitions, for the log
+        if unchecked:  # observations and actions of a checked world
+            r_i = agent.curiosity_unchecked(  # type: ignore[attr-defined]
+                np.array(states), np.array(actions), np.array(next_states)
+            )
+        else:
+            r_i = agent.curiosity(np.array(states), actions, np.array(next_states))
+        curiosity = float(np.sum(r_i))
     intrinsic = curiosity + bonus
     return {
         "return": total_reward(extrinsic, intrinsic, cfg.e_scale, cfg.i_scale),

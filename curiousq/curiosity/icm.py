@@ -233,10 +233,20 @@ class ICM:
         array, shape (B,), float64
             No gradient is computed or kept; calling this changes nothing.
         """
-        s, a, s2 = self._check(obs, actions, next_obs)
-        phi, phi2 = self._both_features(s, s2)
-        # eq. 23 as equations.curiosity_reward computes it, on arrays checked above
-        return self.eta * core.forward_loss(self._predict_next(phi, a), phi2, "none")
+        return self.intrinsic_reward_unchecked(*self._check(obs, actions, next_obs))
+
+    def intrinsic_reward_unchecked(
+        self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`intrinsic_reward` without its checks, for arrays valid by construction.
+
+        ``obs`` and ``next_obs`` must be finite arrays ``(B, obs_dim)`` of the
+        ICM's dtype and ``actions`` an int array ``(B,)`` in range. Nothing is
+        checked; same result, bit for bit, as :meth:`intrinsic_reward`.
+        """
+        phi, phi2 = self._both_features(obs, next_obs)
+        # eq. 23 as equations.curiosity_reward computes it
+        return self.eta * core.forward_loss(self._predict_next(phi, actions), phi2, "none")
 
     def losses(
         self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray
