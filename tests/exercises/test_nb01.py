@@ -1,16 +1,10 @@
-"""Notebook 01's exercises: references pass, named mistakes are caught, hints exist."""
+"""Notebook 01's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from course_checks import (
-    assert_hint_ladder,
-    assert_mistakes_named,
-    assert_reference_passes,
-    assert_stub_not_done,
-    exercises_of,
-)
+from exercise_checks import exercises_of
 
 from curiousq.exercises import check, nb01
 
@@ -19,29 +13,6 @@ NAMES = exercises_of("01")
 
 def test_the_notebook_has_its_exercises():
     assert NAMES == ["q_learning_update", "state_value", "q_learning_loop"]
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes(name):
-    assert_reference_passes(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_named_mistakes_are_caught(name):
-    assert_mistakes_named(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_a_stub_is_not_done(name):
-    def stub(*args, **kwargs):
-        raise NotImplementedError
-
-    assert_stub_not_done(name, stub)
 
 
 def test_the_replay_reproduces_a_loop_whatever_its_draws():

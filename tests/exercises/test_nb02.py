@@ -1,17 +1,11 @@
-"""Notebook 02's exercises: references pass, named mistakes are caught, hints exist;
+"""Notebook 02's exercises (what every exercise satisfies is in test_every_exercise.py):
 the Example 6.7 environment and the band the build exercise is judged by."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from course_checks import (
-    assert_hint_ladder,
-    assert_mistakes_named,
-    assert_reference_passes,
-    assert_stub_not_done,
-    exercises_of,
-)
+from exercise_checks import assert_stub_not_done, exercises_of
 
 from curiousq.exercises import nb02
 from curiousq.tabular import DoubleQLearning, QLearning
@@ -21,29 +15,6 @@ NAMES = exercises_of("02")
 
 def test_the_notebook_has_its_exercises():
     assert NAMES == ["double_q_update", "double_q_target", "double_q_learner"]
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes(name):
-    assert_reference_passes(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_named_mistakes_are_caught(name):
-    assert_mistakes_named(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", ["double_q_update", "double_q_target"])
-def test_a_stub_is_not_done(name):
-    def stub(*args, **kwargs):
-        raise NotImplementedError
-
-    assert_stub_not_done(name, stub)
 
 
 def test_a_stub_class_is_not_done():

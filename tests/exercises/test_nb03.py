@@ -1,17 +1,10 @@
-"""Notebook 03's exercises: references pass, named mistakes are caught, hints exist;
+"""Notebook 03's exercises (what every exercise satisfies is in test_every_exercise.py):
 the two-layer reference equals curiousq.nn.mlp."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
-from course_checks import (
-    assert_hint_ladder,
-    assert_mistakes_named,
-    assert_reference_passes,
-    assert_stub_not_done,
-    exercises_of,
-)
+from exercise_checks import exercises_of
 
 from curiousq.exercises import nb03
 
@@ -30,37 +23,6 @@ def test_the_notebook_has_its_exercises():
         "dueling_backward",
         "two_layer_mlp",
     ]
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes(name):
-    assert_reference_passes(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_named_mistakes_are_caught(name):
-    assert_mistakes_named(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES[:-1])
-def test_a_stub_is_not_done(name):
-    def stub(*args, **kwargs):
-        raise NotImplementedError
-
-    assert_stub_not_done(name, stub)
-
-
-def test_a_stub_class_is_not_done():
-    class Stub:
-        def __init__(self, W1, b1, W2, b2):
-            raise NotImplementedError
-
-    assert_stub_not_done("two_layer_mlp", Stub)
 
 
 def test_the_reference_mlp_is_the_librarys():

@@ -1,17 +1,10 @@
-"""Notebook 04's exercises: references pass, named mistakes are caught, hints exist;
+"""Notebook 04's exercises (what every exercise satisfies is in test_every_exercise.py):
 the UCB strategy build exercise and its coverage outcome."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
-from course_checks import (
-    assert_hint_ladder,
-    assert_mistakes_named,
-    assert_reference_passes,
-    assert_stub_not_done,
-    exercises_of,
-)
+from exercise_checks import exercises_of
 
 from curiousq import equations
 from curiousq.exercises import check, nb04
@@ -31,37 +24,6 @@ def test_the_notebook_has_its_exercises():
         "count_bonus",
         "ucb_strategy",
     ]
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes(name):
-    assert_reference_passes(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_named_mistakes_are_caught(name):
-    assert_mistakes_named(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES[:-1])
-def test_a_stub_is_not_done(name):
-    def stub(*args, **kwargs):
-        raise NotImplementedError
-
-    assert_stub_not_done(name, stub)
-
-
-def test_a_stub_class_is_not_done():
-    class Stub:
-        def __init__(self, n_actions, c=1.0):
-            raise NotImplementedError
-
-    assert_stub_not_done("ucb_strategy", Stub)
 
 
 def test_the_softmax_edge_case_overflows_without_the_max():

@@ -1,17 +1,10 @@
-"""Notebook 05's exercises: references pass, named mistakes are caught, hints exist;
+"""Notebook 05's exercises (what every exercise satisfies is in test_every_exercise.py):
 the sum-tree outcome (chi-square through PrioritizedReplay(tree=...))."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
-from course_checks import (
-    assert_hint_ladder,
-    assert_mistakes_named,
-    assert_reference_passes,
-    assert_stub_not_done,
-    exercises_of,
-)
+from exercise_checks import exercises_of
 
 from curiousq.exercises import check, nb05
 from curiousq.replay import SumTree
@@ -21,37 +14,6 @@ NAMES = exercises_of("05")
 
 def test_the_notebook_has_its_exercises():
     assert NAMES == ["priority", "sampling_probabilities", "importance_weights", "sum_tree"]
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes(name):
-    assert_reference_passes(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_named_mistakes_are_caught(name):
-    assert_mistakes_named(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES[:-1])
-def test_a_stub_is_not_done(name):
-    def stub(*args, **kwargs):
-        raise NotImplementedError
-
-    assert_stub_not_done(name, stub)
-
-
-def test_a_stub_class_is_not_done():
-    class Stub:
-        def __init__(self, capacity):
-            raise NotImplementedError
-
-    assert_stub_not_done("sum_tree", Stub)
 
 
 def test_a_list_with_a_total_method_passes_too():

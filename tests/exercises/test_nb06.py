@@ -1,52 +1,21 @@
-"""Notebook 06's exercises: the references pass, the named mistakes are caught, hints exist."""
+"""Notebook 06's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
-import inspect
-
 import numpy as np
 import pytest
+from exercise_checks import exercises_of
 
 from curiousq import equations
 from curiousq.agents import Agent, make_agent, make_env
 from curiousq.envs import random_map
 from curiousq.exercises import EXERCISES, check, nb06
 
-NAMES = [name for name, ex in EXERCISES.items() if ex.notebook == "06"]
+NAMES = exercises_of("06")
 
 
 def test_the_notebook_has_its_exercises():
     assert {"double_dqn_target", "terminal_mask_bug", "target_sync_bug"} <= set(NAMES)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    ex = EXERCISES[name]
-    assert 2 <= len(ex.hints) <= 3 and all(h.strip() for h in ex.hints)
-    if callable(ex.reference) and not inspect.isclass(ex.reference):
-        try:
-            body = inspect.getsource(ex.reference).splitlines()[1:]
-        except (OSError, TypeError):
-            body = []
-        code = [line.strip() for line in body if line.strip() and not line.strip().startswith("#")]
-        for h in ex.hints:
-            assert not any(len(line) > 25 and line in h for line in code)
-
-
-@pytest.mark.parametrize("name", [n for n in NAMES if EXERCISES[n].kind != "bug"])
-def test_reference_passes_and_mistakes_are_named(name, capsys):
-    ex = EXERCISES[name]
-    assert check(name, ex.reference)
-    assert len(ex.mistakes) >= 2
-    for label, wrong in ex.mistakes.items():
-        with pytest.raises(AssertionError, match="likely mistake: " + _re(label)):
-            check(name, wrong)
-
-
-def _re(text):
-    import re
-
-    return re.escape(text)
 
 
 def test_the_double_dqn_target_learns_and_the_buggy_one_learns_worse():

@@ -1,45 +1,19 @@
-"""Notebook 07's exercises: the references pass, the named mistakes are caught, hints exist."""
+"""Notebook 07's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
-import inspect
-import re
-
 import numpy as np
 import pytest
+from exercise_checks import exercises_of
 
 from curiousq.curiosity import ICM
-from curiousq.exercises import EXERCISES, check, nb07
+from curiousq.exercises import EXERCISES, nb07
 
-NAMES = [name for name, ex in EXERCISES.items() if ex.notebook == "07"]
+NAMES = exercises_of("07")
 
 
 def test_the_notebook_has_its_exercises():
     assert {"forward_model", "inverse_model", "icm_losses"} <= set(NAMES)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    ex = EXERCISES[name]
-    assert 2 <= len(ex.hints) <= 3 and all(h.strip() for h in ex.hints)
-    if not inspect.isclass(ex.reference):
-        try:
-            body = inspect.getsource(ex.reference).splitlines()[1:]
-        except (OSError, TypeError):
-            body = []
-        code = [line.strip() for line in body if line.strip() and not line.strip().startswith("#")]
-        for h in ex.hints:
-            assert not any(len(line) > 25 and line in h for line in code)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes_and_mistakes_are_named(name):
-    ex = EXERCISES[name]
-    assert check(name, ex.reference)
-    assert len(ex.mistakes) >= 2
-    for label, wrong in ex.mistakes.items():
-        with pytest.raises(AssertionError, match="likely mistake: " + re.escape(label)):
-            check(name, wrong)
 
 
 def test_the_edge_cases_overflow_a_naive_softmax():

@@ -1,31 +1,21 @@
-"""Notebook 08's exercises: the references pass, the named mistakes are caught, hints exist."""
+"""Notebook 08's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from c3_checks import assert_hint_ladder, assert_reference_passes_and_mistakes_named, names
+from exercise_checks import exercises_of
 
 from curiousq.agents import Agent, make_agent, make_env
 from curiousq.envs import random_map
 from curiousq.exercises import EXERCISES, check, nb08
 from curiousq.replay import importance_weights
 
-NAMES = names("08")
+NAMES = exercises_of("08")
 
 
 def test_the_notebook_has_its_exercises():
     assert {"total_reward", "improved_target", "per_td_step", "per_weights_bug"} <= set(NAMES)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", [n for n in NAMES if EXERCISES[n].kind != "bug"])
-def test_reference_passes_and_mistakes_are_named(name):
-    assert_reference_passes_and_mistakes_named(name)
 
 
 def _agents(seed=0):

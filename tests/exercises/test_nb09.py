@@ -1,4 +1,4 @@
-"""Notebook 09's exercises: the references pass, the named mistakes are caught, hints exist."""
+"""Notebook 09's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
@@ -6,28 +6,18 @@ import math
 
 import numpy as np
 import pytest
-from c3_checks import assert_hint_ladder, assert_reference_passes_and_mistakes_named, names
+from exercise_checks import exercises_of
 
 from curiousq.envs import GridMap, random_map
 from curiousq.exercises import EXERCISES, check
 from curiousq.planners import astar
 
-NAMES = names("09")
+NAMES = exercises_of("09")
 
 
 def test_the_notebook_has_its_exercises():
     assert {"bfs_steps", "dijkstra_length", "astar"} <= set(NAMES)
     assert EXERCISES["astar"].kind == "build"
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes_and_mistakes_are_named(name):
-    assert_reference_passes_and_mistakes_named(name)
 
 
 def test_the_edge_cases_exercise_ties_and_an_unreachable_goal():

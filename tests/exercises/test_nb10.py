@@ -1,30 +1,20 @@
-"""Notebook 10's exercises: the references pass, the named mistakes are caught, hints exist."""
+"""Notebook 10's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from c3_checks import assert_hint_ladder, assert_reference_passes_and_mistakes_named, names
+from exercise_checks import exercises_of
 
 from curiousq.exercises import EXERCISES, check, nb10
 from curiousq.planners.dbo import role_sizes
 
-NAMES = names("10")
+NAMES = exercises_of("10")
 
 
 def test_the_notebook_has_its_exercises():
     assert {"pso_move", "role_sizes", "pso"} <= set(NAMES)
     assert EXERCISES["pso"].kind == "build"
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes_and_mistakes_are_named(name):
-    assert_reference_passes_and_mistakes_named(name)
 
 
 def test_role_sizes_has_a_rounding_tie_among_its_edge_cases():

@@ -1,29 +1,19 @@
-"""Notebook 11's exercises: the references pass, the named mistakes are caught, hints exist."""
+"""Notebook 11's own exercise tests (what every exercise satisfies: test_every_exercise.py)."""
 
 from __future__ import annotations
 
 import pytest
-from c3_checks import assert_hint_ladder, assert_reference_passes_and_mistakes_named, names
+from exercise_checks import exercises_of
 
 from curiousq.exercises import EXERCISES, check, nb11
 from curiousq.experiments import report
 
-NAMES = names("11")
+NAMES = exercises_of("11")
 
 
 def test_the_notebook_has_its_exercises():
     assert {"record_ratio", "ratio_table"} <= set(NAMES)
     assert EXERCISES["ratio_table"].kind == "build"
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_hint_ladder(name):
-    assert_hint_ladder(name)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_reference_passes_and_mistakes_are_named(name):
-    assert_reference_passes_and_mistakes_named(name)
 
 
 def test_the_reference_agrees_with_the_stored_records_own_ratios():
