@@ -23,7 +23,8 @@ What is measured, all in CPU time (``time.process_time``, one BLAS thread):
      the steps (reset, the exploration schedule, the log row, the curiosity
      of the episode for the log, the divergence guard's scan, the loop's own
      lines), found by timing ``act``, ``env.step``, ``observe`` and
-     ``update`` inside a training run.
+     ``update`` inside a training run (their unchecked forms, which ``train``
+     calls on a GridWorld).
 
 Ratios are library / reference (1.00: no overhead); the update's is the
 median of paired ratios (see :func:`update_ratio`). Medians of ``--repeats``.
@@ -133,8 +134,9 @@ def update_ratio(repeats: int, updates: int) -> tuple[float, float, float]:
 def training_costs(preset: str, map_name: str, episodes: int, seed: int) -> dict[str, float]:
     """Where ``train`` spends its CPU time for ``preset``: per update, per step, per episode.
 
-    ``act``, ``env.step``, ``observe`` and ``update`` are timed inside one
-    run (their wrappers cost well under a microsecond a call); the
+    What ``train`` calls on a GridWorld it checked once, ``act_unchecked``,
+    ``env.step_no_info``, ``observe_unchecked`` and ``update``, is timed
+    inside one run (their wrappers cost well under a microsecond a call); the
     per-episode overhead is everything else but the greedy evaluation after
     the last episode, divided by the episodes.
     """
