@@ -177,26 +177,22 @@ class ListSumTree:
             for i, p in enumerate(self.leaves):
                 if p > 0:
                     last = i
-                    if q < run + p:
+                    if self.in_leaf(q, run, run + p):
                         break
                 run += p
             out.append(last)
         return np.array(out, dtype=np.int64)
+
+    @staticmethod
+    def in_leaf(q: float, lo: float, hi: float) -> bool:
+        """Whether ``q`` falls in the leaf covering ``[lo, hi)`` (``q >= lo`` is known)."""
+        return q < hi
 
 
 class _LeftOnBoundary(ListSumTree):
-    def find(self, prefix_sums):
-        out = []
-        for q in prefix_sums:
-            run, last = 0.0, 0
-            for i, p in enumerate(self.leaves):
-                if p > 0:
-                    last = i
-                    if q <= run + p:  # a boundary q = sum(p[:i + 1]) stays in leaf i
-                        break
-                run += p
-            out.append(last)
-        return np.array(out, dtype=np.int64)
+    @staticmethod
+    def in_leaf(q, lo, hi):
+        return q <= hi  # a boundary q = sum(p[:i + 1]) stays in leaf i
 
 
 class _Adds(ListSumTree):

@@ -28,7 +28,7 @@ from curiousq import equations
 from curiousq.agents import Agent, make_agent, make_env, train
 from curiousq.agents.agent import env_sizes
 from curiousq.envs import random_map
-from curiousq.exercises.cases import batch
+from curiousq.exercises.cases import batch, learned_the_map
 from curiousq.exercises.engine import Exercise
 from curiousq.nn import clip_grad_norm, hard_update, numerical_gradient
 
@@ -174,18 +174,9 @@ def learning_run(target_fn: Any, seed: int = 0) -> tuple[Agent, Any]:
 
 def _learns(target_fn: Any) -> tuple[bool, str]:
     _, log = learning_run(target_fn)
-    optimal = log.eval("optimal")
-    message = (
-        f"the agent with your target learned the 6x6 map: greedy path optimal in "
-        f"{int(optimal.sum())} of {log.n_evals} evaluations, and at the end"
+    return learned_the_map(
+        log, "your target", "the agent", "the library's target", LEARN_MAP["size"]
     )
-    if optimal.sum() * 2 < log.n_evals or not optimal[-1]:
-        return False, (
-            f"with your target the greedy path was optimal in {int(optimal.sum())} of "
-            f"{log.n_evals} evaluations{'' if optimal[-1] else ', and not at the end'} "
-            "(the library's target: in most of them, and at the end)"
-        )
-    return True, message
 
 
 def _double_case(rng):

@@ -25,7 +25,7 @@ from curiousq.agents import Agent, make_agent, make_env, train
 from curiousq.agents.agent import env_sizes
 from curiousq.envs import random_map
 from curiousq.equations import core
-from curiousq.exercises.cases import batch
+from curiousq.exercises.cases import batch, learned_the_map
 from curiousq.exercises.engine import Exercise
 from curiousq.replay import importance_weights
 
@@ -177,16 +177,8 @@ def learning_run(td_step: Any, seed: int = 0) -> tuple[Agent, Any]:
 
 def _learns(td_step: Any) -> tuple[bool, str]:
     _, log = learning_run(td_step)
-    optimal = log.eval("optimal")
-    if optimal.sum() * 2 < log.n_evals or not optimal[-1]:
-        return False, (
-            f"with your TD step the greedy path was optimal in {int(optimal.sum())} of "
-            f"{log.n_evals} evaluations{'' if optimal[-1] else ', and not at the end'} "
-            "(with curiousq's: in most of them, and at the end)"
-        )
-    return True, (
-        f"a prioritized Double DQN with your TD step learned the 6x6 map: greedy path optimal "
-        f"in {int(optimal.sum())} of {log.n_evals} evaluations, and at the end"
+    return learned_the_map(
+        log, "your TD step", "a prioritized Double DQN", "with curiousq's", LEARN_MAP["size"]
     )
 
 
