@@ -1,5 +1,10 @@
-"""``curiousq.exercises``: the checker accepts the right answer, rejects wrong ones, and
-lets a stub through as "not done yet"."""
+"""``curiousq.exercises``: the checker rejects a slightly wrong answer, draws seeded cases, and
+handles bad arguments; ``reveal`` judges predictions.
+
+What every exercise must satisfy (the reference passes, each named mistake is rejected
+with its diagnosis, a stub is not done, the hint ladder) is tests/exercises/
+test_every_exercise.py; the engine's own behaviour is tests/exercises/test_engine.py.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +16,6 @@ from curiousq.exercises import EXERCISES, check, reveal
 NAMES = sorted(EXERCISES)
 # the exercises whose reference is an answer (a bug exercise's reference is the implementation
 # the student's test runs on); the compared ones have cases to compare on
-ANSWERED = sorted(n for n, ex in EXERCISES.items() if ex.kind != "bug")
 COMPARED = sorted(n for n, ex in EXERCISES.items() if ex.kind == "write" and ex.cases is not None)
 
 
@@ -25,28 +29,11 @@ def perturbed(value):
     return arr + 1e-3
 
 
-@pytest.mark.parametrize("name", ANSWERED)
-def test_the_reference_passes(name, capsys):
-    assert check(name, EXERCISES[name].reference) is True
-    assert f"✓ {name}" in capsys.readouterr().out
-
-
 @pytest.mark.parametrize("name", COMPARED)
 def test_a_wrong_answer_fails(name):
     reference = EXERCISES[name].reference
     with pytest.raises(AssertionError, match=f"{name}: (edge|random) case 0 differs"):
         check(name, lambda **kw: perturbed(reference(**kw)))
-
-
-# a build exercise's stub is a component of its own shape (a class, a subclass of a seam):
-# its notebook's stub is run unfilled by the notebook tests
-@pytest.mark.parametrize("name", sorted(n for n, ex in EXERCISES.items() if ex.kind != "build"))
-def test_a_stub_is_not_done_yet(name, capsys):
-    def stub(*args, **kwargs):
-        raise NotImplementedError
-
-    assert check(name, stub) is False
-    assert "not done yet" in capsys.readouterr().out
 
 
 def equal(a, b) -> bool:
@@ -118,11 +105,6 @@ def test_bad_arguments():
         check("state_value", np.max, n_cases=0)
 
 
-def test_every_notebook_has_exercises():
-    # 00-10 since the first course; 11's exercises join as they are written
-    assert {ex.notebook for ex in EXERCISES.values()} >= {f"{i:02d}" for i in range(11)}
-
-
 def test_reveal(capsys):
     assert reveal(None, 3.0) is None
     assert "write your prediction" in capsys.readouterr().out
@@ -133,24 +115,3 @@ def test_reveal(capsys):
     assert reveal([0, 0, 0.5, 0.5], np.array([0.0, 0.001, 0.499, 0.5])) is True
     assert reveal([1, 0], np.array([0.5, 0.5, 0.0])) is False
     assert reveal(True, np.bool_(True)) is True
-
-
-# every typical wrong answer an exercise names is rejected, and named in the message
-MISTAKES = [(n, label) for n, ex in EXERCISES.items() if ex.kind != "bug" for label in ex.mistakes]
-
-
-@pytest.mark.parametrize(("name", "label"), MISTAKES)
-def test_every_named_mistake_is_rejected_with_its_diagnosis(name, label):
-    with pytest.raises(AssertionError) as err:
-        check(name, EXERCISES[name].mistakes[label])
-    assert label in str(err.value)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_every_exercise_has_a_hint_ladder_and_two_mistakes(name):
-    ex = EXERCISES[name]
-    assert 2 <= len(ex.hints) <= 3
-    assert all(isinstance(h, str) and h.strip() for h in ex.hints)
-    assert len(set(ex.hints)) == len(ex.hints)
-    if ex.kind != "bug":  # a bug exercise's wrong variant is its buggy implementation
-        assert len(ex.mistakes) >= 2
