@@ -178,41 +178,52 @@ def notebook_number(path: Path, nb, exercises: dict) -> str:
 # ------------------------------------------------------------------ running it (the child)
 
 
-def patch_nbclient() -> None:
-    """Make nbclient wait for kernel messages in 1-second slices.
+POLL_SLICE = 1.0  # seconds: the longest single wait for a kernel message
 
-    After a cell that displays ipywidgets, jupyter_client's asynchronous
-    ZeroMQ poll sometimes misses a reply that has arrived and wakes only at
-    its timeout (nbclient issue 312); a fresh poll sees it at once. (The same
-    fix as the docs build's, tools/mkdocs_hooks.py, which is not installed.)
+
+def sliced_get_msg(get_msg):
+    """``get_msg(timeout)`` of a kernel channel, waiting in slices of :data:`POLL_SLICE` seconds.
+
+    After a cell that displays ipywidgets, the asynchronous ZeroMQ poll in
+    jupyter_client sometimes misses the reply that has already arrived and
+    wakes only when its timeout ends (nbclient issue 312): with an unlimited
+    timeout a run waits forever; with a 300-second cell limit, the next cell
+    starts 300 s late. A fresh poll sees the waiting message at once, so
+    waiting in short slices bounds the delay by the slice and keeps the
+    caller's timeout.
     """
     import queue
 
+    async def get_msg_in_slices(timeout: float | None = None):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left = POLL_SLICE if deadline is None else max(0.0, deadline - time.monotonic())
+            try:
+                return await get_msg(timeout=min(POLL_SLICE, left))
+            except queue.Empty:
+                if deadline is not None and time.monotonic() >= deadline:
+                    raise
+
+    return get_msg_in_slices
+
+
+def patch_nbclient() -> None:
+    """Make every nbclient kernel client wait for messages through :func:`sliced_get_msg`.
+
+    Used by the grader's child process and by the docs build
+    (``tools/mkdocs_hooks.py``); patching twice does nothing.
+    """
     from nbclient import NotebookClient
     from nbclient.util import run_sync
 
     if getattr(NotebookClient, "_curiousq_sliced", False):
         return
-
-    def sliced(get_msg):
-        async def get_msg_in_slices(timeout=None):
-            deadline = None if timeout is None else time.monotonic() + timeout
-            while True:
-                left = 1.0 if deadline is None else max(0.0, deadline - time.monotonic())
-                try:
-                    return await get_msg(timeout=min(1.0, left))
-                except queue.Empty:
-                    if deadline is not None and time.monotonic() >= deadline:
-                        raise
-
-        return get_msg_in_slices
-
     start = NotebookClient.async_start_new_kernel_client
 
     async def start_with_sliced_polling(self):
         kc = await start(self)
-        kc.shell_channel.get_msg = sliced(kc.shell_channel.get_msg)
-        kc.iopub_channel.get_msg = sliced(kc.iopub_channel.get_msg)
+        kc.shell_channel.get_msg = sliced_get_msg(kc.shell_channel.get_msg)
+        kc.iopub_channel.get_msg = sliced_get_msg(kc.iopub_channel.get_msg)
         return kc
 
     NotebookClient.async_start_new_kernel_client = start_with_sliced_polling

@@ -34,6 +34,9 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from curiousq.grading import POLL_SLICE as POLL_SLICE  # the tests read it here
+from curiousq.grading import patch_nbclient, sliced_get_msg
+
 MARKER = "<!-- EQUATION_INDEX -->"
 ROOT = Path(__file__).resolve().parent.parent
 EXECUTED = ROOT / ".cache" / "executed-notebooks"
@@ -377,59 +380,8 @@ class NotebookFailed(RuntimeError):
     """A cell raised an error (not retried: the notebook is wrong)."""
 
 
-POLL_SLICE = 1.0  # seconds: the longest single wait for a kernel message
-
-
-def _sliced(get_msg):
-    """``get_msg(timeout)`` of a kernel channel, waiting in slices of :data:`POLL_SLICE` seconds.
-
-    After a cell that displays ipywidgets, the asynchronous ZeroMQ poll in
-    jupyter_client sometimes misses the reply that has already arrived and
-    wakes only when its timeout ends (nbclient issue 312): with
-    mkdocs-jupyter's unlimited timeout the build waited forever; with a
-    300-second cell limit, the next cell started 300 s late (measured here).
-    A fresh poll sees the waiting message at once, so waiting in short slices
-    bounds the delay by the slice and keeps the caller's timeout.
-    """
-    import queue
-    import time
-
-    async def get_msg_in_slices(timeout: float | None = None):
-        deadline = None if timeout is None else time.monotonic() + timeout
-        while True:
-            left = POLL_SLICE if deadline is None else max(0.0, deadline - time.monotonic())
-            try:
-                return await get_msg(timeout=min(POLL_SLICE, left))
-            except queue.Empty:
-                if deadline is not None and time.monotonic() >= deadline:
-                    raise
-
-    return get_msg_in_slices
-
-
-def patch_nbclient() -> None:
-    """Make every ``nbclient.NotebookClient`` wait for kernel messages in short slices.
-
-    Applied in the docs build's child processes and, by ``conftest.py``, in
-    the test session (nbmake runs the notebooks with nbclient too). See
-    :func:`_sliced`.
-    """
-    from nbclient import NotebookClient
-    from nbclient.util import run_sync
-
-    if getattr(NotebookClient, "_curiousq_sliced", False):
-        return
-    start = NotebookClient.async_start_new_kernel_client
-
-    async def start_with_sliced_polling(self):
-        kc = await start(self)
-        kc.shell_channel.get_msg = _sliced(kc.shell_channel.get_msg)
-        kc.iopub_channel.get_msg = _sliced(kc.iopub_channel.get_msg)
-        return kc
-
-    NotebookClient.async_start_new_kernel_client = start_with_sliced_polling
-    NotebookClient.start_new_kernel_client = run_sync(start_with_sliced_polling)
-    NotebookClient._curiousq_sliced = True
+# The kernel-message polling fix lives in the package (the grader needs it too).
+_sliced = sliced_get_msg
 
 
 def _execute_here(notebook: Path, out: Path, timeout: int) -> None:
